@@ -44,32 +44,27 @@ threshold.
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 from numba.extending import register_jitable
 
 from . import _generated as gen
+from . import events
 from . import kernels as K
+from .events import REGIME_NAMES, RegimeModel
 from .forces import immersed_volume
 from .integrators import (
     ENERGY_CHECK_EVERY,
     REST_MESSAGES,
-    SURFACE_TOL,
-    CountedRHS,
     Phase,
     PiecewiseSolution,
     SimulationResult,
-    guarded_solve_ivp,
     instability_tolerance,
     jit,
     make_rk4_step,
-    missed_crossing,
     track_extremes,
-    trimmed,
 )
-from .integrators import event as _event
 from .params import (
     MAX_SWITCHES,
     DoublePendulum,
@@ -102,11 +97,7 @@ DQ_MAX = 1000.0
 (_M1, _M2, _L1, _L2, _DC, _RHO, _G, _ON, _BETA, _ETAH, _ETAVP, _LAMP, _ETAVW, _LAMW,
  _Q10, _Q20) = range(16)
 
-RTOL, ATOL = 1e-11, 1e-12
-
-
-#: Relative tolerance of the MLCP's complementarity tests (accelerations, forces).
-MLCP_TOL = 1e-9
+RTOL, ATOL = events.RTOL, events.ATOL
 
 
 def pack(model: DoublePendulum, q10: float, q20: float) -> np.ndarray:
@@ -481,302 +472,38 @@ def _linear(ts, ys):
 # events: exact, event-driven regimes
 # --------------------------------------------------------------------------------------------
 
-#: Regime name for (mode_x held, mode_z held).
-REGIME_NAMES = {(False, False): "free", (False, True): "sliding z", (True, False): "sliding x",
-                (True, True): "stick"}
-
-_COMPONENT = ("x", "z")
-
-
-def _regime_name(modes):
-    return REGIME_NAMES[(modes[0] == 0.0, modes[1] == 0.0)]
+@jit
+def _kin3(y, p):
+    """(z_tip, V_Ex, V_Ez) at state ``y``."""
+    z, _, vx, vz = _kinematics(y, p)
+    return z, vx, vz
 
 
-def _bounds(r):
-    """(lower, upper) bounds (N) of F_x and F_z from ``regime_terms`` output ``r``."""
-    return np.array([-r[14], -r[15]]), np.array([r[14], r[16]])
-
-
-def _mlcp(y, p, modes, zero):
-    """New modes for the components in ``zero`` (velocity 0 at state ``y``), the other
-    component's mode and sign-law force kept.
-
-    Box-constrained mixed LCP: for each zero component c either ``F_c = lower`` and
-    ``a_c >= 0`` (it moves in +), ``F_c = upper`` and ``a_c <= 0`` (moves in -), or
-    ``lower <= F_c <= upper`` and ``a_c = 0`` (held), with ``a = a0 + W F``.  W is symmetric
-    positive definite off the aligned configuration q1 = q2, so exactly one combination is
-    consistent; the <= 9 combinations are enumerated and the one violating the conditions
-    least is taken (ties from round-off).  At q1 = q2, W is singular (E can only move normal
-    to the aligned links): holding both components is then undetermined and is skipped, the
-    others remain well posed.
-    """
-    zero = sorted(zero)
-    # modes of the zero components do not matter for a0, W and the bounds; +1 avoids the
-    # both-held equivalent control, which is singular at q1 = q2
-    probe = tuple(1.0 if c in zero else modes[c] for c in range(2))
-    r = regime_terms(y, p, *probe)
-    a0 = r[6:8]
-    W = r[8:12].reshape(2, 2)
-    lo, hi = _bounds(r)
-    F_known = np.array([0.0 if c in zero else r[12 + c] for c in range(2)])
-    acc_known = a0 + W @ F_known
-    # Violations are measured per component against the size of the terms that make them
-    # up (the round-off they can carry): one scale for both components would let a huge
-    # bound of one (a withdrawing bound of 1e11 N at a large exponent lambda) swamp the other
-    # and make every choice look consistent.
-    span = np.maximum(np.abs(hi - lo), 1e-300)
-    best, best_violation = None, math.inf
-    for choice in itertools.product((+1.0, -1.0, 0.0), repeat=len(zero)):
-        F = F_known.copy()
-        fixed = [c for c, m in zip(zero, choice, strict=True) if m != 0.0]
-        held = [c for c, m in zip(zero, choice, strict=True) if m == 0.0]
-        for c in fixed:
-            # moving in + is opposed by the lower bound, in - by the upper one
-            F[c] = lo[c] if choice[zero.index(c)] > 0.0 else hi[c]
-        if held:
-            W_hh = W[np.ix_(held, held)]
-            if np.linalg.cond(W_hh) > 1e10:
-                continue
-            F[held] = np.linalg.solve(W_hh, -(acc_known[held] + W[np.ix_(held, fixed)] @ F[fixed]))
-        acc = acc_known + W[:, zero] @ F[zero]
-        scale_a = np.abs(a0) + np.abs(W) @ np.abs(F) + 1e-300
-        violation = 0.0
-        for c, m in zip(zero, choice, strict=True):
-            if m > 0.0:
-                violation = max(violation, -acc[c] / scale_a[c])
-            elif m < 0.0:
-                violation = max(violation, acc[c] / scale_a[c])
-            else:
-                violation = max(violation, (lo[c] - F[c]) / span[c], (F[c] - hi[c]) / span[c])
-        if violation < best_violation - MLCP_TOL:
-            best, best_violation = choice, violation
-    new = list(modes)
-    for c, m in zip(zero, best, strict=True):
-        new[c] = m
-    return tuple(new)
-
-
-def _project(y, p, modes):
-    """Set the held velocity components exactly to zero (smallest change in the kinetic-energy
-    metric): removes the O(tolerance) velocity the event location leaves at a switch."""
-    held = [c for c in range(2) if modes[c] == 0.0]
-    if not held:
-        return y
+def _mass_jacobian(y, p):
+    """(A, J): the mass matrix and the Jacobian of V_E at ``y`` (numpy, for the projection)."""
     q1, q2, dq1, dq2 = y
     J11, J12, J21, J22, _, _ = gen.double_velocity_jacobian(q1, q2, dq1, dq2, p[_L1], p[_L2],
                                                              p[_Q10], p[_Q20])
     a11, a12, a21, a22, *_ = gen.double_dynamics(q1, q2, dq1, dq2, p[_M1], p[_M2], p[_L1],
                                                   p[_L2], p[_Q10], p[_Q20], p[_G])
-    J = np.array([[J11, J12], [J21, J22]])[held]
-    A = np.array([[a11, a12], [a21, a22]])
-    dq = y[2:]
-    AinvJt = np.linalg.solve(A, J.T)
-    correction = AinvJt @ np.linalg.solve(J @ AinvJt, J @ dq)
-    out = np.array(y, dtype=float)
-    out[2:] = dq - correction
-    return out
+    return np.array([[a11, a12], [a21, a22]]), np.array([[J11, J12], [J21, J22]])
 
 
-def _regime_events(modes, threshold):
-    """(events, labels) for solve_ivp in the regime ``modes``.
-
-    Labels are ``("velocity", c)``, ``("exit", c, bound)`` (bound -1 lower, +1 upper),
-    ``("leave",)`` (terminal) and ``("level",)``, ``("extremum",)`` (not terminal).
-    """
-    events, labels = [], []
-    for c in range(2):
-        m = modes[c]
-        if m != 0.0:
-            # m * V_c decreases through 0: the component's velocity reaches zero
-            events.append(_event(lambda t, y, p, mx, mz, c=c, m=m:
-                                 m * regime_terms(y, p, mx, mz)[17 + c], -1.0))
-            labels.append(("velocity", c))
-        else:
-            lo_index = 14 if c == 0 else 15
-            hi_index = 14 if c == 0 else 16
-            # the equivalent force reaches its lower / upper static bound
-            events.append(_event(lambda t, y, p, mx, mz, c=c, i=lo_index:
-                                 (lambda r: r[12 + c] + r[i])(regime_terms(y, p, mx, mz)),
-                                 -1.0))
-            labels.append(("exit", c, -1))
-            events.append(_event(lambda t, y, p, mx, mz, c=c, i=hi_index:
-                                 (lambda r: r[i] - r[12 + c])(regime_terms(y, p, mx, mz)),
-                                 -1.0))
-            labels.append(("exit", c, +1))
-    # the tip leaves once it is above the surface by more than round-off (at impact it is on
-    # the surface, and a run too short to move the state must not count as an exit)
-    events.append(_event(lambda t, y, p, mx, mz:
-                         _kinematics(y, p)[0] + SURFACE_TOL * (p[_L1] + p[_L2]), -1.0))
-    labels.append(("leave",))
-    # The stopping criterion max(|q1'|, |q2'|) < threshold is not one event function: that
-    # one dips below zero and back within a single step when q' passes through the small box
-    # (it does, at the end of the motion), so solve_ivp would miss it.  The four levels
-    # q_j' = +-threshold are crossed transversally; the criterion is checked at each crossing.
-    nonterminal = [lambda t, y, p, mx, mz, j=j, s=s: y[j] - s * threshold
-                   for j in (2, 3) for s in (1.0, -1.0)]
-    labels += [("level",)] * 4
-    # where q1, q2 (q' = 0), q1', q2' (q'' = 0) and z_tip (dz_tip/dt = 0) are extreme, so that
-    # the summaries are exact whatever the output sampling
-    nonterminal += [lambda t, y, p, mx, mz: y[2], lambda t, y, p, mx, mz: y[3],
-                    lambda t, y, p, mx, mz: regime_rhs(t, y, p, mx, mz)[2],
-                    lambda t, y, p, mx, mz: regime_rhs(t, y, p, mx, mz)[3],
-                    lambda t, y, p, mx, mz: _tip_rate(y, p)]
-    labels += [("extremum",)] * 5
-    for f in nonterminal:
-        f.terminal = False
-        events.append(f)
-    return events, labels
+def regime_model(p) -> RegimeModel:
+    """The double pendulum (packed parameters ``p``) as :mod:`granlib.events` sees it."""
+    return RegimeModel(n=2, regime_terms=regime_terms, regime_rhs=regime_rhs, kinematics=_kin3,
+                       tip_rate=_tip_rate, mass_jacobian=_mass_jacobian,
+                       length=float(p[_L1] + p[_L2]))
 
 
-def _first_inside(sol, labels, threshold, t0, y0, t_end):
-    """First time in [t0, t_end] at which |q1'| and |q2'| are both below ``threshold``, with
-    the state there; (None, None) if there is none."""
-    crossings = [(t0, y0)] + [(tk, yk) for i, lab in enumerate(labels) if lab[0] == "level"
-                              for tk, yk in zip(sol.t_events[i], sol.y_events[i], strict=True)
-                              if tk <= t_end]
-    # at a crossing one rate is at the threshold up to the root finder's round-off
-    limit = threshold * (1.0 + 1e-9)
-    for tk, yk in sorted(crossings, key=lambda item: item[0]):
-        if max(abs(yk[2]), abs(yk[3])) <= limit:
-            return float(tk), np.asarray(yk, dtype=float)
-    return None, None
+def _bounds(r):
+    """(lower, upper) bounds (N) of F_x and F_z from ``regime_terms`` output ``r``."""
+    return events.bounds(r, events.layout(2))
 
 
-def _end_reason(label):
-    kind = label[0]
-    if kind == "velocity":
-        return f"V_E{_COMPONENT[label[1]]} = 0"
-    if kind == "exit":
-        c, bound = label[1], label[2]
-        name = ("S_x", "S_x") if c == 0 else ("S_p", "S_w")
-        return f"F_{_COMPONENT[c]} reached {'-' if bound < 0 else '+'}{name[bound > 0]}"
-    return {"leave": "tip left the bed", "criterion": "stopping criterion", "t_max": "t_max"}[kind]
-
-
-def _initial_modes(y, p):
-    _, _, vx, vz = _kinematics(y, p)
-    modes = (float(np.sign(vx)), float(np.sign(vz)))
-    zero = [c for c in range(2) if modes[c] == 0.0]
-    return _mlcp(y, p, modes, zero) if zero else modes
-
-
-def _events_run(y0, p, t_max, threshold, max_switches, until_rest):
-    """Integrate regime after regime; returns a dict of the pieces of a SimulationResult."""
-    t = 0.0
-    y = np.asarray(y0, dtype=float)
-    modes = _initial_modes(y, p)
-    phases, pieces, ts_all, ys_all = [], [], [np.array([0.0])], [y[:, None]]
-    candidates = [y.copy()]
-    steps = 0
-    stopping_time = None
-    status = None
-    failure = None
-    switches = 0
-    fun = CountedRHS(regime_rhs)  # one budget of evaluations for the whole run
-    while status is None:
-        if modes == (0.0, 0.0):
-            # both components held: V_E = 0, so q' = 0 (J is regular off q1 = q2) and, the
-            # state being frozen, the force stays within its bounds for good -- a permanent rest
-            phases.append(Phase(t, t_max, "stick", 0.0, 0.0, "rest"))
-            frozen = y.copy()
-            pieces.append((t, t_max, lambda s, frozen=frozen: np.repeat(
-                frozen[:, None], np.size(s), axis=1)))
-            # the criterion holds at rest (q' = 0); it was met on reaching it at the latest
-            stopping_time = t if stopping_time is None else stopping_time
-            status = 0
-            break
-        if switches >= max_switches:
-            status = 3
-            break
-        y = _project(y, p, modes)
-        events, labels = _regime_events(modes, threshold)
-        sol, failure = guarded_solve_ivp(fun, (t, t_max), y, events, (p, *modes),
-                                         method="DOP853", rtol=RTOL, atol=ATOL)
-        if failure is not None:
-            # step budget used up (4) or solver failure (6): the regime ends where it began
-            phases.append(Phase(t, t, _regime_name(modes), modes[0], modes[1],
-                                {4: "step limit", 6: "solver failure"}[failure]))
-            status = failure
-            break
-        steps += sol.t.size - 1
-        hits = [(sol.t_events[i][0], i) for i, lab in enumerate(labels)
-                if lab[0] not in ("level", "extremum") and sol.t_events[i].size]
-        if hits:
-            t_end = min(h[0] for h in hits)
-            fired = [labels[i] for tt, i in hits if tt == t_end]
-            y_end = sol.y_events[min(i for tt, i in hits if tt == t_end)][0]
-        else:
-            t_end, fired, y_end = sol.t[-1], [("t_max",)], sol.y[:, -1]
-        missed = _missed_crossing(sol, t, t_end, modes, p)
-        if missed is not None:
-            t_end, y_end, fired = missed
-        if stopping_time is None:
-            t_star, y_star = _first_inside(sol, labels, threshold, t, y, t_end)
-            if t_star is not None:
-                stopping_time = t_star
-                if not until_rest:
-                    t_end, y_end, fired = t_star, y_star, [("criterion",)]
-        candidates.extend(yk for i, lab in enumerate(labels) if lab[0] == "extremum"
-                          for tk, yk in zip(sol.t_events[i], sol.y_events[i], strict=True)
-                          if tk <= t_end)
-        ts, ys = trimmed(sol, t_end, y_end)
-        ts_all.append(ts[1:])
-        ys_all.append(ys[:, 1:])
-        pieces.append((t, t_end, sol.sol))
-        candidates.append(np.array(y_end, dtype=float))
-        phases.append(Phase(t, float(t_end), _regime_name(modes), modes[0], modes[1],
-                            _end_reason(fired[0])))
-        t, y = float(t_end), np.asarray(y_end, dtype=float)
-        kinds = {lab[0] for lab in fired}
-        if "criterion" in kinds:
-            status = 0
-            break
-        if "leave" in kinds:
-            status = 2
-            break
-        if "t_max" in kinds:
-            status = 0 if stopping_time is not None else 1
-            break
-        switches += 1
-        modes = _switch(y, p, modes, fired)
-    if stopping_time is not None:
-        # until_rest: the criterion was met; how the run went on is in the last phase
-        status = 0
-    return dict(t=np.concatenate(ts_all), y=np.concatenate(ys_all, axis=1), status=status,
-                stopping_time=stopping_time, phases=phases, steps=steps, pieces=pieces,
-                candidates=np.array(candidates).T, switches=switches, failure=failure)
-
-
-def _missed_crossing(sol, t0, t_end, modes, p):
-    """A velocity component the regime assumes signed (mode +-1), or the tip's depth, leaving
-    its side within one solver step (:func:`granlib.integrators.missed_crossing`): at a switch
-    the component starts at zero up to round-off, so a quick reversal is a double crossing.
-    Returns ``(t, y, fired)`` or None."""
-    checks = [(lambda y, c=c, m=m: m * _kinematics(y, p)[2 + c], ("velocity", c))
-              for c, m in enumerate(modes) if m != 0.0]
-    checks.append((lambda y: _kinematics(y, p)[0], ("leave",)))
-    found = missed_crossing(sol, t0, t_end, checks)
-    return None if found is None else (found[0], found[1], [found[2]])
-
-
-def _switch(y, p, modes, fired):
-    """New modes after the terminal events ``fired`` at state ``y``."""
-    modes = list(modes)
-    zero = set()
-    for lab in fired:
-        if lab[0] == "velocity":
-            c = lab[1]
-            modes[c] = 0.0
-            zero.add(c)
-        elif lab[0] == "exit":
-            # the held component leaves on the side whose bound its force reached: the upper
-            # bound resists motion in -, the lower one motion in +
-            modes[lab[1]] = -1.0 if lab[2] > 0 else 1.0
-    # the components still held take part in the complementarity problem as well
-    zero |= {c for c in range(2) if modes[c] == 0.0}
-    if not zero:
-        return tuple(modes)
-    return _mlcp(y, p, tuple(modes), zero)
+def _mlcp(y, p, modes, zero):
+    """:func:`granlib.events.mlcp` for the double pendulum."""
+    return events.mlcp(regime_model(p), y, p, modes, zero)
 
 
 # --------------------------------------------------------------------------------------------
@@ -899,7 +626,8 @@ def simulate_double(q10_deg: float = 75.0, q20_deg: float = 45.0, dq10: float = 
         result.extras = _summaries(np.column_stack([y0, ext, ys[:, -1]]), p)
         result.extras.update(sign_flips_x=int(flips_x), sign_flips_z=int(flips_z))
         return result
-    run = _events_run(y0, p, t_max, threshold, max_switches, until_rest)
+    run = events.run_regimes(regime_model(p), y0, p, t_max, threshold, max_switches,
+                             until_rest)
     result = SimulationResult(t=run["t"], y=run["y"], status=run["status"],
                               stopping_time=run["stopping_time"] if run["status"] == 0 else None,
                               method=method, phases=run["phases"], steps=run["steps"],

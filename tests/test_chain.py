@@ -56,7 +56,7 @@ def test_without_resistance_energy_is_conserved_and_rk4_is_fourth_order(n):
     q0 = tuple(np.linspace(70.0, 40.0, n))
     dq0 = (-1.0,) * n
     T = 0.02
-    ref = simulate_chain(q0, dq0, chain, step=T / 3200, t_max=T, threshold=1e-12)
+    ref = simulate_chain(q0, dq0, chain, method="rk4", step=T / 3200, t_max=T, threshold=1e-12)
     e = _energy(chain, q0, ref.y)
     assert np.abs(e - e[0]).max() <= 1e-11 * abs(e[0])
     # steps of up to 1e-3 s (beyond what simulate_chain accepts): the compiled run itself
@@ -84,7 +84,7 @@ def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
     m, L, q0, dq0 = case
     chain = Chain(m=tuple(m), L=tuple(L))
     assume(tip_rate(chain, np.radians(q0), dq0) > 0.0)
-    r = simulate_chain(q0, dq0, chain, step=1e-5, t_max=0.5, record_every=1)
+    r = simulate_chain(q0, dq0, chain, method="rk4", step=1e-5, t_max=0.5, record_every=1)
     assert r.status in (0, 1, 2, JOINT_IN_BED)
     e = _energy(chain, q0, r.y)
     scale = np.abs(e).max()
@@ -96,7 +96,7 @@ def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
 def test_a_joint_reaching_the_surface_ends_the_run_naming_it():
     # a three-link chain struck hard near the horizontal folds at joint 2, which dips in
     chain = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
-    r = simulate_chain((80.0, 60.0, 45.0), (-4.0, -4.0, -4.0), chain, step=1e-5)
+    r = simulate_chain((80.0, 60.0, 45.0), (-4.0, -4.0, -4.0), chain, method="rk4", step=1e-5)
     assert r.status == JOINT_IN_BED and r.extras["joint_in_bed"] == 2
     assert "joint" in r.message and r.stopping_time is None
     # at the end the joint is at (or just below) the surface, and it was above before
@@ -134,7 +134,8 @@ def test_longer_chains_run_and_report_extremes_per_link():
     for n in (1, 5, 6):
         chain = Chain(m=(6.0 / n,) * n, L=(0.8 / n,) * n)
         q0 = tuple(np.linspace(60.0, 30.0, n)) if n > 1 else (30.0,)
-        r = simulate_chain(q0, (-3.0,) * n, chain, step=1e-5, t_max=1.0)
+        r = simulate_chain(q0, (-3.0,) * n, chain, method="rk4" if n > 1 else "euler",
+                           step=1e-5, t_max=1.0)
         assert r.status in (0, 1, 2, JOINT_IN_BED)
         ex = r.extras
         assert ex["n_links"] == n and len(ex["q_min_deg"]) == n and len(ex["dq_max"]) == n

@@ -1,0 +1,496 @@
+r"""The exact, event-driven method for a chain of n >= 2 links (the double pendulum and longer).
+
+A model is described to this module by a :class:`RegimeModel`: its compiled *regime terms*
+(below), its right-hand side, its kinematics and, for the projection at a switch, its mass
+matrix and the Jacobian of E.  :mod:`granlib.double` (closed-form 2 x 2 terms) and
+:mod:`granlib.chain` (terms generated for any n) both run on this one engine.
+
+The motion is split into smooth *regimes* ``(mode_x, mode_z)``, each mode in {+1, -1, 0}.
+A mode of +-1 says the component of V_E has that sign and the force component follows the
+sign law, Eq. (1)-(4); a mode of 0 says the component is *held* at zero -- the Filippov
+sliding mode that the 20-fold jump of the vertical static coefficient between plunging and
+withdrawing creates -- and the force component is the equivalent control that keeps it at
+zero, which must lie within the static bounds.  With
+
+.. math::  \dot V_E = a_0 + W F, \qquad W = J_E M^{-1} J_E^T, \quad
+           a_0 = J_E M^{-1} f + \dot J_E \dot q,
+
+the held components' force solves the 1 x 1 or 2 x 2 system :math:`(a_0 + W F)_h = 0`.  Each
+regime is integrated with scipy's DOP853 (rtol 1e-11) with the regime frozen; its end (a
+velocity component reaching zero, an equivalent force reaching a bound, the tip leaving the
+bed, a joint reaching the surface, the stopping criterion) is located by solve_ivp's events.
+At a switch the new modes are the unique solution of a small box-constrained mixed linear
+complementarity problem (MLCP) on the components whose velocity is zero (:func:`mlcp`).
+
+For two links, both components held means q' = 0 (J_E is regular off q1 = q2): a permanent
+rest.  For three links or more the links above a held tip still form a linkage with
+n - 2 degrees of freedom that nothing damps; the regime ``"stick"`` is then integrated like
+the others, with the equivalent control as the force, until that force reaches a static
+bound.
+
+Regime terms
+------------
+``regime_terms(y, p, mode_x, mode_z)`` returns a float array, :func:`layout` giving the
+offsets: ``u = M^{-1} f`` (n); ``M^{-1} J_E^T`` (n x 2, row major); ``a_0`` (2, m/s^2);
+``W`` (2 x 2 row major, 1/kg); the force F applied in the regime (2, N), the held components'
+equivalent control included; ``S_x``, the horizontal static bound, and ``S_p``, ``S_w``, the
+vertical ones for plunging and withdrawing (N); ``V_E`` (2, m/s); ``z_tip`` (m).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .integrators import (
+    SURFACE_TOL,
+    CountedRHS,
+    Phase,
+    guarded_solve_ivp,
+    missed_crossing,
+    trimmed,
+)
+from .integrators import event as _event
+
+__all__ = ["RegimeModel", "layout", "mlcp", "project", "run_regimes", "regime_name",
+           "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED"]
+
+RTOL, ATOL = 1e-11, 1e-12
+
+#: Relative tolerance of the MLCP's complementarity tests (accelerations, forces).
+MLCP_TOL = 1e-9
+
+#: Status of a run that ended because a joint above the tip reached the bed's surface.
+JOINT_IN_BED = 7
+
+#: Regime name for (mode_x held, mode_z held).
+REGIME_NAMES = {(False, False): "free", (False, True): "sliding z", (True, False): "sliding x",
+                (True, True): "stick"}
+
+_COMPONENT = ("x", "z")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Offsets into the regime terms of a model with ``n`` degrees of freedom."""
+
+    n: int
+
+    @property
+    def u(self):
+        return 0
+
+    @property
+    def minv_jt(self):
+        return self.n
+
+    @property
+    def a0(self):
+        return 3 * self.n
+
+    @property
+    def w(self):
+        return 3 * self.n + 2
+
+    @property
+    def force(self):
+        return 3 * self.n + 6
+
+    @property
+    def s_x(self):
+        return 3 * self.n + 8
+
+    @property
+    def s_p(self):
+        return 3 * self.n + 9
+
+    @property
+    def s_w(self):
+        return 3 * self.n + 10
+
+    @property
+    def v(self):
+        return 3 * self.n + 11
+
+    @property
+    def z(self):
+        return 3 * self.n + 13
+
+    @property
+    def size(self):
+        return 3 * self.n + 14
+
+
+def layout(n: int) -> Layout:
+    """The :class:`Layout` of the regime terms for ``n`` degrees of freedom."""
+    return Layout(n)
+
+
+@dataclass(frozen=True)
+class RegimeModel:
+    """What the engine needs of a model with ``n`` degrees of freedom.
+
+    Attributes
+    ----------
+    n : int
+        Degrees of freedom (links); the state is ``(q_1 ... q_n, q_1' ... q_n')``.
+    regime_terms : callable
+        Compiled ``(y, p, mode_x, mode_z) -> array`` (the module's *regime terms*).
+    regime_rhs : callable
+        Compiled ``(t, y, p, mode_x, mode_z) -> dy/dt`` in that regime.
+    kinematics : callable
+        ``(y, p) -> (z_tip, V_Ex, V_Ez)`` (m, m/s).
+    tip_rate : callable
+        ``(y, p) -> dz_tip/dt`` (m/s), the velocity of the tip itself (not of E).
+    mass_jacobian : callable
+        ``(y, p) -> (M, J)``: the n x n mass matrix and the 2 x n Jacobian of V_E (numpy).
+    length : float
+        The chain's length (m): scales the tolerance past which the tip has left the bed.
+    joint_depths : callable or None
+        ``(y, p) -> depths (m)`` of the joints above the tip (positive below the surface);
+        each reaching 0 ends the run with status :data:`JOINT_IN_BED`.
+    """
+
+    n: int
+    regime_terms: object
+    regime_rhs: object
+    kinematics: object
+    tip_rate: object
+    mass_jacobian: object
+    length: float
+    joint_depths: object = None
+
+    @property
+    def layout(self) -> Layout:
+        return Layout(self.n)
+
+    @property
+    def permanent_stick(self) -> bool:
+        """Whether holding both components of V_E holds the whole chain (n <= 2)."""
+        return self.n <= 2
+
+
+def regime_name(modes) -> str:
+    """``"free"``, ``"sliding x"``, ``"sliding z"`` or ``"stick"`` for ``(mode_x, mode_z)``."""
+    return REGIME_NAMES[(modes[0] == 0.0, modes[1] == 0.0)]
+
+
+def bounds(r, lay: Layout):
+    """(lower, upper) bounds (N) of F_x and F_z from regime terms ``r``."""
+    return (np.array([-r[lay.s_x], -r[lay.s_p]]), np.array([r[lay.s_x], r[lay.s_w]]))
+
+
+def mlcp(model: RegimeModel, y, p, modes, zero):
+    """New modes for the components in ``zero`` (velocity 0 at state ``y``), the other
+    component's mode and sign-law force kept.
+
+    Box-constrained mixed LCP: for each zero component c either ``F_c = lower`` and
+    ``a_c >= 0`` (it moves in +), ``F_c = upper`` and ``a_c <= 0`` (moves in -), or
+    ``lower <= F_c <= upper`` and ``a_c = 0`` (held), with ``a = a0 + W F``.  W is symmetric
+    positive definite where J_E has rank 2, so exactly one combination is consistent; the
+    <= 9 combinations are enumerated and the one violating the conditions least is taken
+    (ties from round-off).  Where W is singular (two links aligned: E can only move normal to
+    them) holding both components is undetermined and is skipped; the others remain well
+    posed.
+    """
+    lay = model.layout
+    zero = sorted(zero)
+    # modes of the zero components do not matter for a0, W and the bounds; +1 avoids the
+    # both-held equivalent control, which is singular where W is
+    probe = tuple(1.0 if c in zero else modes[c] for c in range(2))
+    r = model.regime_terms(y, p, *probe)
+    a0 = r[lay.a0:lay.a0 + 2]
+    W = r[lay.w:lay.w + 4].reshape(2, 2)
+    lo, hi = bounds(r, lay)
+    F_known = np.array([0.0 if c in zero else r[lay.force + c] for c in range(2)])
+    acc_known = a0 + W @ F_known
+    # Violations are measured per component against the size of the terms that make them
+    # up (the round-off they can carry): one scale for both components would let a huge
+    # bound of one (a withdrawing bound of 1e11 N at a large exponent lambda) swamp the other
+    # and make every choice look consistent.
+    span = np.maximum(np.abs(hi - lo), 1e-300)
+    best, best_violation = None, math.inf
+    for choice in itertools.product((+1.0, -1.0, 0.0), repeat=len(zero)):
+        F = F_known.copy()
+        fixed = [c for c, m in zip(zero, choice, strict=True) if m != 0.0]
+        held = [c for c, m in zip(zero, choice, strict=True) if m == 0.0]
+        for c in fixed:
+            # moving in + is opposed by the lower bound, in - by the upper one
+            F[c] = lo[c] if choice[zero.index(c)] > 0.0 else hi[c]
+        if held:
+            W_hh = W[np.ix_(held, held)]
+            if np.linalg.cond(W_hh) > 1e10:
+                continue
+            F[held] = np.linalg.solve(W_hh, -(acc_known[held] + W[np.ix_(held, fixed)] @ F[fixed]))
+        acc = acc_known + W[:, zero] @ F[zero]
+        scale_a = np.abs(a0) + np.abs(W) @ np.abs(F) + 1e-300
+        violation = 0.0
+        for c, m in zip(zero, choice, strict=True):
+            if m > 0.0:
+                violation = max(violation, -acc[c] / scale_a[c])
+            elif m < 0.0:
+                violation = max(violation, acc[c] / scale_a[c])
+            else:
+                violation = max(violation, (lo[c] - F[c]) / span[c], (F[c] - hi[c]) / span[c])
+        if violation < best_violation - MLCP_TOL:
+            best, best_violation = choice, violation
+    new = list(modes)
+    for c, m in zip(zero, best, strict=True):
+        new[c] = m
+    return tuple(new)
+
+
+def project(model: RegimeModel, y, p, modes):
+    """Set the held velocity components exactly to zero (smallest change in the kinetic-energy
+    metric): removes the O(tolerance) velocity the event location leaves at a switch."""
+    held = [c for c in range(2) if modes[c] == 0.0]
+    if not held:
+        return y
+    n = model.n
+    M, J = model.mass_jacobian(y, p)
+    J = np.asarray(J)[held]
+    dq = np.asarray(y[n:], dtype=float)
+    MinvJt = np.linalg.solve(M, J.T)
+    correction = MinvJt @ np.linalg.solve(J @ MinvJt, J @ dq)
+    out = np.array(y, dtype=float)
+    out[n:] = dq - correction
+    return out
+
+
+def _regime_events(model: RegimeModel, modes, threshold):
+    """(events, labels) for solve_ivp in the regime ``modes``.
+
+    Labels are ``("velocity", c)``, ``("exit", c, bound)`` (bound -1 lower, +1 upper),
+    ``("leave",)``, ``("joint", j)`` (terminal) and ``("level",)``, ``("extremum",)`` (not
+    terminal).
+    """
+    lay, n, terms = model.layout, model.n, model.regime_terms
+    events, labels = [], []
+    for c in range(2):
+        m = modes[c]
+        if m != 0.0:
+            # m * V_c decreases through 0: the component's velocity reaches zero
+            events.append(_event(lambda t, y, p, mx, mz, i=lay.v + c, m=m:
+                                 m * terms(y, p, mx, mz)[i], -1.0))
+            labels.append(("velocity", c))
+        else:
+            lo_index = lay.s_x if c == 0 else lay.s_p
+            hi_index = lay.s_x if c == 0 else lay.s_w
+            # the equivalent force reaches its lower / upper static bound
+            events.append(_event(lambda t, y, p, mx, mz, f=lay.force + c, i=lo_index:
+                                 (lambda r: r[f] + r[i])(terms(y, p, mx, mz)), -1.0))
+            labels.append(("exit", c, -1))
+            events.append(_event(lambda t, y, p, mx, mz, f=lay.force + c, i=hi_index:
+                                 (lambda r: r[i] - r[f])(terms(y, p, mx, mz)), -1.0))
+            labels.append(("exit", c, +1))
+    # the tip leaves once it is above the surface by more than round-off (at impact it is on
+    # the surface, and a run too short to move the state must not count as an exit)
+    surface = SURFACE_TOL * model.length
+    kin = model.kinematics
+    events.append(_event(lambda t, y, p, mx, mz: kin(y, p)[0] + surface, -1.0))
+    labels.append(("leave",))
+    if model.joint_depths is not None:
+        depths = model.joint_depths
+        for j in range(n - 1):
+            events.append(_event(lambda t, y, p, mx, mz, j=j: depths(y, p)[j], 1.0))
+            labels.append(("joint", j + 1))
+    # The stopping criterion max_i |q_i'| < threshold is not one event function: that one
+    # dips below zero and back within a single step when q' passes through the small box
+    # (it does, at the end of the motion), so solve_ivp would miss it.  The levels
+    # q_i' = +-threshold are crossed transversally; the criterion is checked at each crossing.
+    nonterminal = [lambda t, y, p, mx, mz, j=j, s=s: y[j] - s * threshold
+                   for j in range(n, 2 * n) for s in (1.0, -1.0)]
+    labels += [("level",)] * (2 * n)
+    # where each q_i (q_i' = 0), each q_i' (q_i'' = 0) and z_tip (dz_tip/dt = 0) are extreme,
+    # so that the summaries are exact whatever the output sampling
+    rhs, tip_rate = model.regime_rhs, model.tip_rate
+    nonterminal += [lambda t, y, p, mx, mz, j=j: y[j] for j in range(n, 2 * n)]
+    nonterminal += [lambda t, y, p, mx, mz, j=j: rhs(t, y, p, mx, mz)[j]
+                    for j in range(n, 2 * n)]
+    nonterminal += [lambda t, y, p, mx, mz: tip_rate(y, p)]
+    labels += [("extremum",)] * (2 * n + 1)
+    for f in nonterminal:
+        f.terminal = False
+        events.append(f)
+    return events, labels
+
+
+def _first_inside(n, sol, labels, threshold, t0, y0, t_end):
+    """First time in [t0, t_end] at which every |q_i'| is below ``threshold``, with the
+    state there; (None, None) if there is none."""
+    crossings = [(t0, y0)] + [(tk, yk) for i, lab in enumerate(labels) if lab[0] == "level"
+                              for tk, yk in zip(sol.t_events[i], sol.y_events[i], strict=True)
+                              if tk <= t_end]
+    # at a crossing one rate is at the threshold up to the root finder's round-off
+    limit = threshold * (1.0 + 1e-9)
+    for tk, yk in sorted(crossings, key=lambda item: item[0]):
+        if np.max(np.abs(yk[n:])) <= limit:
+            return float(tk), np.asarray(yk, dtype=float)
+    return None, None
+
+
+def _end_reason(label):
+    kind = label[0]
+    if kind == "velocity":
+        return f"V_E{_COMPONENT[label[1]]} = 0"
+    if kind == "exit":
+        c, bound = label[1], label[2]
+        name = ("S_x", "S_x") if c == 0 else ("S_p", "S_w")
+        return f"F_{_COMPONENT[c]} reached {'-' if bound < 0 else '+'}{name[bound > 0]}"
+    if kind == "joint":
+        return f"joint {label[1]} reached the bed"
+    return {"leave": "tip left the bed", "criterion": "stopping criterion", "t_max": "t_max"}[kind]
+
+
+def initial_modes(model: RegimeModel, y, p):
+    """The regime at state ``y``: the signs of V_E, and the MLCP for a zero component."""
+    _, vx, vz = model.kinematics(y, p)
+    modes = (float(np.sign(vx)), float(np.sign(vz)))
+    zero = [c for c in range(2) if modes[c] == 0.0]
+    return mlcp(model, y, p, modes, zero) if zero else modes
+
+
+def _missed_crossing(model: RegimeModel, sol, t0, t_end, modes, p):
+    """A velocity component the regime assumes signed (mode +-1), the tip's depth or a
+    joint's leaving its side within one solver step
+    (:func:`granlib.integrators.missed_crossing`): at a switch the component starts at zero
+    up to round-off, so a quick reversal is a double crossing.  Returns ``(t, y, fired)`` or
+    None."""
+    kin = model.kinematics
+    checks = [(lambda y, c=c, m=m: m * kin(y, p)[1 + c], ("velocity", c))
+              for c, m in enumerate(modes) if m != 0.0]
+    checks.append((lambda y: kin(y, p)[0], ("leave",)))
+    if model.joint_depths is not None:
+        depths = model.joint_depths
+        checks += [(lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
+                   for j in range(model.n - 1)]
+    found = missed_crossing(sol, t0, t_end, checks)
+    return None if found is None else (found[0], found[1], [found[2]])
+
+
+def _switch(model: RegimeModel, y, p, modes, fired):
+    """New modes after the terminal events ``fired`` at state ``y``."""
+    modes = list(modes)
+    zero = set()
+    for lab in fired:
+        if lab[0] == "velocity":
+            c = lab[1]
+            modes[c] = 0.0
+            zero.add(c)
+        elif lab[0] == "exit":
+            # the held component leaves on the side whose bound its force reached: the upper
+            # bound resists motion in -, the lower one motion in +
+            modes[lab[1]] = -1.0 if lab[2] > 0 else 1.0
+    # the components still held take part in the complementarity problem as well
+    zero |= {c for c in range(2) if modes[c] == 0.0}
+    if not zero:
+        return tuple(modes)
+    return mlcp(model, y, p, tuple(modes), zero)
+
+
+def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until_rest):
+    """Integrate regime after regime from ``(0, y0)``.
+
+    Returns a dict: ``t``, ``y`` (the solver's output points), ``status`` (0 criterion met,
+    1 t_max, 2 tip left, 3 switch limit, 4 step limit, 6 solver failure, 7 a joint reached
+    the bed), ``stopping_time`` (the first instant every |q_i'| is below ``threshold``, or
+    None), ``phases``, ``steps``, ``pieces`` (for a
+    :class:`~granlib.integrators.PiecewiseSolution`), ``candidates`` (states at which the
+    extremes of q, q' and z_tip are attained), ``switches``, ``failure`` and ``joint`` (the
+    joint in the bed, or None).  With ``until_rest`` the run goes on past the criterion to a
+    permanent rest (two links) or t_max.
+    """
+    n = model.n
+    t = 0.0
+    y = np.asarray(y0, dtype=float)
+    modes = initial_modes(model, y, p)
+    phases, pieces, ts_all, ys_all = [], [], [np.array([0.0])], [y[:, None]]
+    candidates = [y.copy()]
+    steps = 0
+    stopping_time = None
+    status = None
+    failure = None
+    joint = None
+    switches = 0
+    fun = CountedRHS(model.regime_rhs)  # one budget of evaluations for the whole run
+    while status is None:
+        if modes == (0.0, 0.0) and model.permanent_stick:
+            # both components held: V_E = 0, so q' = 0 (J is regular off q1 = q2) and, the
+            # state being frozen, the force stays within its bounds for good -- a permanent rest
+            phases.append(Phase(t, t_max, "stick", 0.0, 0.0, "rest"))
+            frozen = y.copy()
+            pieces.append((t, t_max, lambda s, frozen=frozen: np.repeat(
+                frozen[:, None], np.size(s), axis=1)))
+            # the criterion holds at rest (q' = 0); it was met on reaching it at the latest
+            stopping_time = t if stopping_time is None else stopping_time
+            status = 0
+            break
+        if switches >= max_switches:
+            status = 3
+            break
+        y = project(model, y, p, modes)
+        events, labels = _regime_events(model, modes, threshold)
+        sol, failure = guarded_solve_ivp(fun, (t, t_max), y, events, (p, *modes),
+                                         method="DOP853", rtol=RTOL, atol=ATOL)
+        if failure is not None:
+            # step budget used up (4) or solver failure (6): the regime ends where it began
+            phases.append(Phase(t, t, regime_name(modes), modes[0], modes[1],
+                                {4: "step limit", 6: "solver failure"}[failure]))
+            status = failure
+            break
+        steps += sol.t.size - 1
+        hits = [(sol.t_events[i][0], i) for i, lab in enumerate(labels)
+                if lab[0] not in ("level", "extremum") and sol.t_events[i].size]
+        if hits:
+            t_end = min(h[0] for h in hits)
+            fired = [labels[i] for tt, i in hits if tt == t_end]
+            y_end = sol.y_events[min(i for tt, i in hits if tt == t_end)][0]
+        else:
+            t_end, fired, y_end = sol.t[-1], [("t_max",)], sol.y[:, -1]
+        missed = _missed_crossing(model, sol, t, t_end, modes, p)
+        if missed is not None:
+            t_end, y_end, fired = missed
+        if stopping_time is None:
+            t_star, y_star = _first_inside(n, sol, labels, threshold, t, y, t_end)
+            if t_star is not None:
+                stopping_time = t_star
+                if not until_rest:
+                    t_end, y_end, fired = t_star, y_star, [("criterion",)]
+        candidates.extend(yk for i, lab in enumerate(labels) if lab[0] == "extremum"
+                          for tk, yk in zip(sol.t_events[i], sol.y_events[i], strict=True)
+                          if tk <= t_end)
+        ts, ys = trimmed(sol, t_end, y_end)
+        ts_all.append(ts[1:])
+        ys_all.append(ys[:, 1:])
+        pieces.append((t, t_end, sol.sol))
+        candidates.append(np.array(y_end, dtype=float))
+        phases.append(Phase(t, float(t_end), regime_name(modes), modes[0], modes[1],
+                            _end_reason(fired[0])))
+        t, y = float(t_end), np.asarray(y_end, dtype=float)
+        kinds = {lab[0] for lab in fired}
+        if "criterion" in kinds:
+            status = 0
+            break
+        if "joint" in kinds:
+            joint = next(lab[1] for lab in fired if lab[0] == "joint")
+            status = JOINT_IN_BED
+            break
+        if "leave" in kinds:
+            status = 2
+            break
+        if "t_max" in kinds:
+            status = 0 if stopping_time is not None else 1
+            break
+        switches += 1
+        modes = _switch(model, y, p, modes, fired)
+    if stopping_time is not None:
+        # until_rest: the criterion was met; how the run went on is in the last phase (and
+        # ``joint``)
+        status = 0
+    return dict(t=np.concatenate(ts_all), y=np.concatenate(ys_all, axis=1), status=status,
+                stopping_time=stopping_time, phases=phases, steps=steps, pieces=pieces,
+                candidates=np.array(candidates).T, switches=switches, failure=failure,
+                joint=joint)
