@@ -170,7 +170,10 @@ def _num(x):
 
 
 def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: bool = False):
-    """Check one case's inputs without simulating; raise :class:`ParameterError` if bad."""
+    """Check one case's inputs without simulating.
+
+    Raises :class:`~granlib.params.ParameterError` naming the first bad input and its range.
+    """
     if not isinstance(kind, str) or kind not in INPUTS:
         raise ParameterError(f"model must be 'single' or 'double' (got {kind!r})")
     if not isinstance(inputs, dict):

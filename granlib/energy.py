@@ -50,7 +50,8 @@ class EnergyAudit:
 
     @property
     def balance_error(self) -> float:
-        """Largest |E(t) - E(0) - sum of the work| (J): zero up to quadrature error."""
+        """Largest ``|E(t) - E(0) - W(t)|`` over the run, W the work of the resistance (J):
+        zero up to quadrature error."""
         return float(np.max(np.abs(self.mechanical - self.mechanical[0] - self.total_work)))
 
     def shares(self) -> dict:

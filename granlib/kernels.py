@@ -1,7 +1,7 @@
 """Compiled (numba) versions of the generated model functions and of the force law.
 
 Nothing here is new physics: each name is :func:`granlib.integrators.jit` applied to a function
-of :mod:`granlib._generated` (derived with sympy) or :mod:`granlib.forces` (Eq. 1-4), so that
+of ``granlib._generated`` (derived with sympy) or :mod:`granlib.forces` (Eq. 1-4), so that
 the right-hand sides and the fixed-step loops can call them in nopython mode.
 """
 

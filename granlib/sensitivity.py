@@ -51,7 +51,7 @@ class Sensitivity:
 
     @property
     def swing(self) -> float | None:
-        """|t_high - t_low| (s): the length of the tornado bar (None if a bar end is
+        """``|t_high - t_low|`` (s): the length of the tornado bar (None if a bar end is
         missing)."""
         if self.t_low is None or self.t_high is None:
             return None

@@ -3,7 +3,7 @@
 Nothing is re-typed here: the positions of the centre of mass, the joint ``A`` and the point
 ``E`` are the vectors of :mod:`granlib.derivation` (turned into numbers with
 ``sympy.lambdify``), the tip depth ``z_T`` and the distance ``L_E`` are those of the generated
-kernels (:mod:`granlib._generated`, the functions the integrators call).  The tip ``T`` is
+kernels (``granlib._generated``, the functions the integrators call).  The tip ``T`` is
 the end of the last link, twice the way from its upper end to its centre of mass.
 
 Axes as in the paper's Fig. 1 and 2: x to the right, z **downward** (the plot's vertical
