@@ -55,7 +55,7 @@ from .integrators import (
 )
 from .integrators import event as _event
 
-__all__ = ["RegimeModel", "layout", "mlcp", "project", "run_regimes", "regime_name",
+__all__ = ["RegimeModel", "Layout", "layout", "mlcp", "project", "run_regimes", "regime_name",
            "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED"]
 
 RTOL, ATOL = 1e-11, 1e-12
@@ -319,7 +319,7 @@ def _regime_events(model: RegimeModel, modes, threshold):
 
 
 def _first_inside(n, sol, labels, threshold, t0, y0, t_end):
-    """First time in [t0, t_end] at which every |q_i'| is below ``threshold``, with the
+    """First time in [t0, t_end] at which every ``|q_i'|`` is below ``threshold``, with the
     state there; (None, None) if there is none."""
     crossings = [(t0, y0)] + [(tk, yk) for i, lab in enumerate(labels) if lab[0] == "level"
                               for tk, yk in zip(sol.t_events[i], sol.y_events[i], strict=True)
@@ -396,7 +396,7 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
 
     Returns a dict: ``t``, ``y`` (the solver's output points), ``status`` (0 criterion met,
     1 t_max, 2 tip left, 3 switch limit, 4 step limit, 6 solver failure, 7 a joint reached
-    the bed), ``stopping_time`` (the first instant every |q_i'| is below ``threshold``, or
+    the bed), ``stopping_time`` (the first instant every ``|q_i'|`` is below ``threshold``, or
     None), ``phases``, ``steps``, ``pieces`` (for a
     :class:`~granlib.integrators.PiecewiseSolution`), ``candidates`` (states at which the
     extremes of q, q' and z_tip are attained), ``switches``, ``failure`` and ``joint`` (the
