@@ -39,14 +39,30 @@ class Sensitivity:
     ``t_low``, ``t_high`` and ``elasticity`` are None where a perturbed run has no stopping
     time; ``outcomes`` then maps the run (``"low"``, ``"high"``, ``"minus"``, ``"plus"``:
     -spread, +spread, -rel_step, +rel_step) to its status message.
+
+    Attributes
+    ----------
+    name : str
+        The coefficient's field of :class:`~granlib.params.ResistanceCoefficients`.
+    value : float
+        Its nominal value (the coefficient's unit: kg/m^3 for ``beta``, none for the others).
+    t_nominal : float
+        Stopping time at the nominal value (s).
+    t_low, t_high : float or None
+        Stopping times at ``value * (1 - spread)`` and ``value * (1 + spread)`` (s).
+    elasticity : float or None
+        ``(c / t) dt/dc`` (dimensionless), by a central difference.
+    outcomes : dict
+        Run (``"low"``, ``"high"``, ``"minus"``, ``"plus"``) -> status message, for the runs
+        without a stopping time.
     """
 
     name: str
-    value: float               # nominal coefficient
-    t_nominal: float           # stopping time at the nominal value (s)
-    t_low: float | None        # at value * (1 - spread) (s)
-    t_high: float | None       # at value * (1 + spread) (s)
-    elasticity: float | None   # (c / t) dt/dc, dimensionless
+    value: float
+    t_nominal: float
+    t_low: float | None
+    t_high: float | None
+    elasticity: float | None
     outcomes: dict = field(default_factory=dict)
 
     @property
