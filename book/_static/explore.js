@@ -1,0 +1,558 @@
+/* The book's "Explore" chapter (notebooks/explore.ipynb): interactive figures, offline.
+ *
+ * Reads the data the build computed with granlib (one JSON block, #granlib-explore-data) and
+ * the single pendulum's equations generated from granlib's sympy derivation
+ * (window.GranlibSingleModel, written by granlib.explore.single_model_js), and draws with the
+ * plotly bundle served from the book's own _static folder.
+ *
+ * Single pendulum: any impact case is simulated here -- the generated right-hand side, Eq. (5)
+ * with the resistance of Eq. (1)-(4), integrated with classical RK4 at a fixed step in each of
+ * the paper's two phases, the end of each phase located by re-stepping from the last step
+ * (regula falsi on the step size).  Double pendulum: the cases of the build's grid only
+ * (granlib's exact event-driven solution); its sliders move from grid point to grid point.
+ */
+(function () {
+  "use strict";
+
+  // ---------------------------------------------------------------------------------------
+  // the single pendulum, simulated in the page
+  // ---------------------------------------------------------------------------------------
+
+  const M = window.GranlibSingleModel;
+  const P = M.params;
+  const DEG = Math.PI / 180;
+
+  /** Resistance (F_x, F_z) (N) at E with the signs of V_E frozen to (sx, sz). */
+  function force(q, dq, q0, sx, sz) {
+    const k = M.kinematics(q, dq, P.L, q0);
+    const z = k[0];
+    if (!P.resistance || z <= 0) return [0, 0];
+    const law = sz > 0 ? M.force_plunging : (sz < 0 ? M.force_withdrawing : M.force_level);
+    return law(sx, k[2], k[3], z, Math.tan(q), Math.cos(q), P.d_c, P.rho, P.g, P.beta,
+               P.eta_h, P.eta_vp, P.lam_p, P.eta_vw, P.lam_w);
+  }
+
+  /** q'' of Eq. (5). */
+  function acceleration(q, dq, q0, sx, sz) {
+    const d = M.dynamics(q, dq, P.m, P.L, q0, P.g);
+    const f = force(q, dq, q0, sx, sz);
+    return (d[1] + d[2] * f[0] + d[3] * f[1]) / d[0];
+  }
+
+  /** One classical RK4 step of length h from (q, dq). */
+  function rk4(q, dq, h, q0, sx, sz) {
+    const a1 = acceleration(q, dq, q0, sx, sz);
+    const q2 = q + 0.5 * h * dq, v2 = dq + 0.5 * h * a1;
+    const a2 = acceleration(q2, v2, q0, sx, sz);
+    const q3 = q + 0.5 * h * v2, v3 = dq + 0.5 * h * a2;
+    const a3 = acceleration(q3, v3, q0, sx, sz);
+    const q4 = q + h * v3, v4 = dq + h * a3;
+    const a4 = acceleration(q4, v4, q0, sx, sz);
+    return [q + h / 6 * (dq + 2 * v2 + 2 * v3 + v4), dq + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)];
+  }
+
+  /** The three ends of a phase (granlib.single._events_phase), each positive inside it:
+   * q' leaves its side ("q' = 0"), q leaves its side ("q = 0", the vertical), the tip rises
+   * above the surface by more than round-off ("leave"). sign(V_Ex) = sign(q'),
+   * sign(V_Ez) = -sign(q') sign(q). */
+  function phaseEnds(y, q0, sx, sz) {
+    const sRate = sx, sAngle = -sz * sx;
+    return [sRate * y[1], sAngle * y[0], M.kinematics(y[0], y[1], P.L, q0)[0] + P.surface_tol * P.L];
+  }
+  const END_NAMES = ["q' = 0", "q = 0", "leave"];
+
+  /** Step size s in (0, h] at which end function `which` reaches zero from the state y
+   * (regula falsi, Illinois variant, on the RK4 step from y). */
+  function locate(y, h, q0, sx, sz, which, gLeft, gRight) {
+    let a = 0, b = h, fa = gLeft, fb = gRight, side = 0;
+    for (let i = 0; i < 200 && b - a > 1e-16; i++) {
+      const s = (a * fb - b * fa) / (fb - fa);
+      const c = Math.min(Math.max(s, a + 1e-3 * (b - a)), b - 1e-3 * (b - a));
+      const fc = phaseEnds(rk4(y[0], y[1], c, q0, sx, sz), q0, sx, sz)[which];
+      if (fc > 0) {
+        a = c; fa = fc;
+        if (side === -1) fb /= 2;
+        side = -1;
+      } else {
+        b = c; fb = fc;
+        if (side === 1) fa /= 2;
+        side = 1;
+      }
+      if (fc === 0) break;
+    }
+    return b;   // the end of the bracket, where the end function is <= 0
+  }
+
+  /** One phase from (t0, y0) with frozen signs; returns {status (0 end, 1 t_max, 2 the tip
+   * left the bed), t, y, reason, ts, qs, dqs}. */
+  function phase(y0, t0, q0, sx, sz, h, tMax, every) {
+    let y = y0.slice(), t = t0, g = phaseEnds(y, q0, sx, sz);
+    const ts = [t], qs = [y[0]], dqs = [y[1]];
+    const nMax = Math.max(1, Math.ceil((tMax - t0) / h * (1 - 1e-12)));
+    for (let i = 0; i < nMax; i++) {
+      const last = i === nMax - 1;
+      const hi = last ? tMax - t : h;
+      const yNew = rk4(y[0], y[1], hi, q0, sx, sz);
+      const gNew = phaseEnds(yNew, q0, sx, sz);
+      let first = -1, sFirst = Infinity;
+      for (let j = 0; j < 3; j++) {
+        if (g[j] > 0 && gNew[j] <= 0) {
+          const s = locate(y, hi, q0, sx, sz, j, g[j], gNew[j]);
+          if (s < sFirst) { sFirst = s; first = j; }
+        }
+      }
+      if (first >= 0) {
+        const yEnd = rk4(y[0], y[1], sFirst, q0, sx, sz);
+        if (first === 0) yEnd[1] = 0;   // on the zero the end located, as granlib does
+        if (first === 1) yEnd[0] = 0;
+        const tEnd = t + sFirst;
+        ts.push(tEnd); qs.push(yEnd[0]); dqs.push(yEnd[1]);
+        return {status: first === 2 ? 2 : 0, t: tEnd, y: yEnd, reason: END_NAMES[first],
+                ts: ts, qs: qs, dqs: dqs};
+      }
+      y = yNew; g = gNew;
+      t = last ? tMax : t0 + (i + 1) * h;
+      if ((i + 1) % every === 0 || last) { ts.push(t); qs.push(y[0]); dqs.push(y[1]); }
+    }
+    return {status: 1, t: t, y: y, reason: "t_max", ts: ts, qs: qs, dqs: dqs};
+  }
+
+  /** granlib.single.stop_kind: "rest" if the static resistance can hold the rod at q. */
+  function stopKind(q, q0) {
+    const z = M.kinematics(q, 0, P.L, q0)[0];
+    const d = M.dynamics(q, 0, P.m, P.L, q0, P.g);
+    const torqueG = d[1], leverX = d[2], leverZ = d[3];
+    let lowest = 0, highest = 0;
+    if (z > 0 && P.resistance) {
+      const c = Math.cos(q);
+      const sh = M.static_bounds(z, c, P.d_c, P.rho, P.g, P.eta_h, P.eta_vp, P.lam_p)[0];
+      const sp = M.static_bounds(z, c, P.d_c, P.rho, P.g, P.eta_h, P.eta_vp, P.lam_p)[1];
+      const sw = M.static_bounds(z, c, P.d_c, P.rho, P.g, P.eta_h, P.eta_vw, P.lam_w)[1];
+      const e1 = leverZ * -sp, e2 = leverZ * sw;
+      lowest = -Math.abs(leverX) * sh + Math.min(e1, e2);
+      highest = Math.abs(leverX) * sh + Math.max(e1, e2);
+    }
+    return (lowest <= -torqueG && -torqueG <= highest) ? "rest" : "turning point";
+  }
+
+  /** The paper's two phases, plunging then withdrawing (granlib.single.simulate_single with
+   * method "events", its right-hand side integrated here with RK4 at step h).  Returns
+   * {status, tStop (s or null), stop (code of granlib.explore.STOP_KINDS), t, q (deg), dq}. */
+  function simulateSingle(q0Deg, dq0, h, every) {
+    h = h || P.step;
+    every = every || 5;
+    const q0 = q0Deg * DEG;
+    let y = [q0, dq0], t = 0, result = null;
+    const t_ = [], q_ = [], dq_ = [], phases = [];
+    const PHASES = [["plunging", -1, 1], ["withdrawing", -1, -1]];
+    for (let k = 0; k < PHASES.length; k++) {
+      const [regime, sx, sz] = PHASES[k];
+      result = phase(y, t, q0, sx, sz, h, P.t_max, every);
+      for (let i = (k === 0 ? 0 : 1); i < result.ts.length; i++) {
+        t_.push(result.ts[i]); q_.push(result.qs[i] / DEG); dq_.push(result.dqs[i]);
+      }
+      phases.push({regime: regime, start: t, end: result.t, reason: result.reason});
+      t = result.t; y = result.y;
+      // the paper's While loop: a plunge that ends at rest before the vertical is the stop
+      if (result.status !== 0 || Math.abs(y[1]) < P.rate_zero) break;
+    }
+    const status = result.status;
+    let stop = status === 2 ? 2 : 3;
+    if (status === 0) stop = stopKind(y[0], q0) === "rest" ? 1 : 0;
+    return {status: status, tStop: status === 0 ? t : null, stop: stop, t: t_, q: q_, dq: dq_,
+            phases: phases, end: t};
+  }
+
+  const api = {simulateSingle: simulateSingle, stopKind: stopKind};
+  window.granlibExplore = api;
+  if (typeof document === "undefined") return;   // loaded outside a page (no figures)
+
+  // ---------------------------------------------------------------------------------------
+  // the page
+  // ---------------------------------------------------------------------------------------
+
+  const STOP_WORDS = ["turning point", "rest", "tip left the bed", "t_max reached", "no stop"];
+  const REGIMES = [["free", "#d9d9d9"], ["sliding z", "#f28e2b"], ["sliding x", "#af7aa1"],
+                   ["stick", "#4e4e4e"]];
+  const BLUE = "#1f77b4", RED = "#d62728", GREEN = "#2ca02c", GREY = "#9a9a9a";
+  const BED = "rgba(194, 160, 110, 0.45)";
+  const CONFIG = {responsive: true, displayModeBar: false, scrollZoom: false};
+
+  function el(tag, attrs, children) {
+    const e = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (k === "text") e.textContent = v; else e.setAttribute(k, v);
+    }
+    for (const c of children || []) e.appendChild(c);
+    return e;
+  }
+
+  function fmt(x, digits) { return x === null || x === undefined ? "—" : x.toFixed(digits); }
+  function num(x) { return (+x.toFixed(6)).toString().replace("-", "−"); }
+
+  function layout(title, xTitle, yTitle, extra) {
+    return Object.assign({
+      title: {text: title, font: {size: 13}, x: 0.02, xanchor: "left"},
+      margin: {l: 52, r: 12, t: 34, b: 42}, height: 270, autosize: true,
+      xaxis: {title: {text: xTitle}, zeroline: false},
+      yaxis: {title: {text: yTitle}, zeroline: false},
+      showlegend: true,
+      legend: {x: 1, xanchor: "right", y: 1, yanchor: "top", bgcolor: "rgba(255,255,255,0.7)",
+               font: {size: 11}},
+      font: {size: 12}, paper_bgcolor: "white", plot_bgcolor: "white",
+    }, extra || {});
+  }
+
+  /** A labelled slider with a number box beside it, both moving together. */
+  function control(id, label, min, max, step, value, unit, show, parse) {
+    show = show || (v => String(+(+v).toFixed(6)));
+    parse = parse || (v => +v);
+    const range = el("input", {type: "range", id: id, min: min, max: max, step: step,
+                               value: value, "aria-label": label});
+    const box = el("input", {type: "text", inputmode: "decimal", id: id + "-value",
+                             value: show(value), "aria-label": label + " (value)"});
+    const row = el("div", {class: "explore-control"}, [
+      el("label", {for: id, text: label}), range, box, el("span", {class: "unit", text: unit})]);
+    const listeners = [];
+    function set(v, fromBox) {
+      v = Math.min(Math.max(+v, +range.min), +range.max);
+      if (!Number.isFinite(v)) return;
+      range.value = v;
+      if (!fromBox) box.value = show(range.value);
+      listeners.forEach(f => f(+range.value));
+    }
+    range.addEventListener("input", () => set(range.value, false));
+    box.addEventListener("change", () => {
+      const v = parse(box.value.replace("−", "-"));
+      if (box.value.trim() !== "" && Number.isFinite(v)) set(v, true);
+      box.value = show(range.value);
+    });
+    return {row: row, range: range, box: box, onChange: f => listeners.push(f),
+            set: v => set(v, false), refresh: () => { box.value = show(range.value); },
+            get value() { return +range.value; }};
+  }
+
+  function playButton(ctrl, id) {
+    const button = el("button", {type: "button", id: id, class: "explore-play", text: "Play"});
+    let timer = null;
+    function stop() { clearInterval(timer); timer = null; button.textContent = "Play"; }
+    button.addEventListener("click", () => {
+      if (timer) { stop(); return; }
+      if (ctrl.value >= +ctrl.range.max) ctrl.set(+ctrl.range.min);
+      button.textContent = "Pause";
+      timer = setInterval(() => {
+        const next = ctrl.value + (+ctrl.range.max - +ctrl.range.min) / 80;
+        if (next >= +ctrl.range.max) { ctrl.set(+ctrl.range.max); stop(); } else ctrl.set(next);
+      }, 50);
+    });
+    return button;
+  }
+
+  /** Sketch of links through the points pts (pivot first) over a bed whose surface is at
+   * depth surface (z down: the plot's y is -z), the part below the surface in red. */
+  function chainTraces(pts, surface, width) {
+    const xs = pts.map(p => p[0]), ys = pts.map(p => -p[1]);
+    const traces = [{x: xs, y: ys, mode: "lines+markers", line: {color: BLUE, width: 4},
+                     marker: {size: 7, color: "#333"}, name: "links", hoverinfo: "skip"}];
+    const a = pts[pts.length - 2], b = pts[pts.length - 1];
+    if (b[1] > surface) {
+      const s = Math.max(0, Math.min(1, (surface - a[1]) / (b[1] - a[1])));
+      const e = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+      traces.push({x: [e[0], b[0]], y: [-e[1], -b[1]], mode: "lines",
+                   line: {color: RED, width: 6}, name: "immersed part", hoverinfo: "skip"});
+    }
+    return traces;
+  }
+
+  function drawingLayout(title, reach, surface) {
+    return layout(title, "x (m)", "−z (m)", {
+      height: 280, showlegend: false,
+      xaxis: {range: [-0.15 * reach, 1.05 * reach], zeroline: false, title: {text: "x (m)"}},
+      yaxis: {range: [-1.12 * reach, 0.08 * reach], scaleanchor: "x", zeroline: false,
+              title: {text: "−z (m)"}},
+      shapes: [{type: "rect", xref: "paper", x0: 0, x1: 1, y0: -surface, y1: -2 * reach,
+                fillcolor: BED, line: {width: 0}, layer: "below"}],
+    });
+  }
+
+  function timeMarker(t) {
+    return [{type: "line", xref: "x", yref: "paper", x0: t, x1: t, y0: 0, y1: 1,
+             line: {color: GREEN, width: 1.5, dash: "dot"}}];
+  }
+
+  // ---- the single pendulum --------------------------------------------------------------
+
+  function nearestIndex(values, v) {
+    let best = 0;
+    values.forEach((x, i) => { if (Math.abs(x - v) < Math.abs(values[best] - v)) best = i; });
+    return best;
+  }
+  function isGridValue(values, v) { return values.some(x => Math.abs(x - v) < 1e-9); }
+
+  function buildSingle(box, data) {
+    const grid = data.single, paper = data.paper_single;
+    const qMin = grid.q0[0], qMax = grid.q0[grid.q0.length - 1];
+    const rMin = grid.dq0[0], rMax = grid.dq0[grid.dq0.length - 1];
+    const start = paper.length ? paper[paper.length > 1 ? 1 : 0] : {q0: qMin, dq0: rMin};
+    const cq0 = control("single-q0", "impact angle q0", qMin, qMax, 0.1, start.q0, "°");
+    const cdq0 = control("single-dq0", "impact rate q̇0", rMin, rMax, 0.01, start.dq0, "rad/s");
+    const ct = control("single-time", "time t", 0, 1, 0.001, 0, "s", v => (+v).toFixed(4));
+    const readout = el("div", {class: "explore-readout", id: "single-readout"});
+    const figQ = el("div", {class: "explore-plot", id: "single-q"});
+    const figDq = el("div", {class: "explore-plot", id: "single-dq"});
+    const figDraw = el("div", {class: "explore-plot explore-drawing", id: "single-drawing"});
+    box.replaceChildren(
+      el("div", {class: "explore-controls"}, [cq0.row, cdq0.row]), readout,
+      el("div", {class: "explore-figures"}, [figQ, figDq]),
+      el("p", {class: "explore-hint", text: "Blue: this case, simulated in the page. Dotted " +
+        "grey: the paper's cases, q0 = " + paper.map(c => num(c.q0)).filter((v, i, a) =>
+        a.indexOf(v) === i).join(", ") + "° with q̇0 = " + paper.map(c => num(c.dq0)).join(", ") +
+        " rad/s (granlib's exact solution, computed by the build). The dotted green line " +
+        "marks the time of the drawing."}),
+      el("div", {class: "explore-controls"}, [ct.row, playButton(ct, "single-play")]), figDraw);
+
+    const faint = paper.map(c => ({t: c.t, q: c.q, dq: c.dq,
+                                   name: `paper's case q̇0 = ${num(c.dq0)} rad/s`}));
+    let run = null;
+    const state = {run: null};
+
+    function curves(key, yTitle) {
+      const traces = faint.map(c => ({x: c.t, y: c[key], mode: "lines", name: c.name,
+                                      line: {color: GREY, width: 1.2, dash: "dot"},
+                                      opacity: 0.8, hoverinfo: "x+y+name",
+                                      showlegend: false}));
+      traces.push({x: run.t, y: run[key], mode: "lines", name: "this case",
+                   line: {color: BLUE, width: 2.2}, showlegend: false});
+      return traces;
+    }
+
+    function drawRod() {
+      const t = Math.min(ct.value, run.end);
+      const i = Math.max(0, run.t.findIndex(x => x >= t));
+      const q = run.q[i] * DEG, q0 = cq0.value * DEG;
+      const surface = P.L * Math.cos(q0);
+      Plotly.react(figDraw, chainTraces([[0, 0], [P.L * Math.sin(q), P.L * Math.cos(q)]],
+                                        surface),
+                   drawingLayout(`the rod at t = ${run.t[i].toFixed(3)} s (q = ${(q / DEG).toFixed(1)}°)`,
+                                 P.L, surface), CONFIG);
+      const mark = timeMarker(run.t[i]);
+      Plotly.relayout(figQ, {shapes: mark});
+      Plotly.relayout(figDq, {shapes: mark});
+    }
+
+    function update() {
+      const q0 = cq0.value, dq0 = cdq0.value;
+      run = simulateSingle(q0, dq0);
+      state.run = run;
+      const onGrid = isGridValue(grid.q0, q0) && isGridValue(grid.dq0, dq0);
+      const i = nearestIndex(grid.q0, q0), j = nearestIndex(grid.dq0, dq0);
+      const exact = grid.t_stop[i][j], exactStop = grid.stop[i][j];
+      const lines = [
+        el("p", {}, [el("strong", {text: "Stopping time (RK4 in this page): "}),
+                     el("span", {id: "single-t-stop", text: run.tStop === null ? "none"
+                                 : run.tStop.toFixed(9) + " s"}),
+                     document.createTextNode(" — "),
+                     el("span", {id: "single-stop-kind", text: STOP_WORDS[run.stop]})])];
+      if (onGrid) {
+        const diff = (run.tStop === null || exact === null) ? null
+          : Math.abs(run.tStop - exact);
+        lines.push(el("p", {id: "single-grid-line"}, [document.createTextNode(
+          `On the build's grid: granlib's exact solution gives `),
+          el("span", {id: "single-t-stop-granlib", text: exact === null ? "none"
+                      : exact.toFixed(9) + " s"}),
+          document.createTextNode(` (${STOP_WORDS[exactStop]})` + (diff === null ? ""
+            : `; difference ${diff.toExponential(1)} s.`))]));
+      } else {
+        lines.push(el("p", {id: "single-grid-line"}, [document.createTextNode(
+          `Between the build's grid points; the nearest, q0 = ${num(grid.q0[i])}°, ` +
+          `q̇0 = ${num(grid.dq0[j])} rad/s, stops at ` +
+          (exact === null ? "no time" : exact.toFixed(6) + " s") +
+          ` (granlib's exact solution, ${STOP_WORDS[exactStop]}).`)]));
+      }
+      readout.replaceChildren(...lines);
+      readout.dataset.onGrid = onGrid ? "yes" : "no";
+      Plotly.react(figQ, curves("q", "q (°)"), layout("q(t)", "t (s)", "q (°)"), CONFIG);
+      Plotly.react(figDq, curves("dq", "q̇ (rad/s)"), layout("q̇(t)", "t (s)", "q̇ (rad/s)"),
+                   CONFIG);
+      ct.range.max = run.end;
+      ct.range.step = run.end / 400;
+      ct.refresh();
+      if (ct.value > run.end) ct.set(run.end); else drawRod();
+    }
+    cq0.onChange(update);
+    cdq0.onChange(update);
+    ct.onChange(drawRod);
+    update();
+    ct.set(run.end);
+    return state;
+  }
+
+  // ---- the double pendulum: the build's grid ----------------------------------------
+
+  function decode(entry) {
+    const [low, high, b64] = entry;
+    const bytes = atob(b64);
+    const view = new DataView(new ArrayBuffer(bytes.length));
+    for (let i = 0; i < bytes.length; i++) view.setUint8(i, bytes.charCodeAt(i));
+    const out = new Array(bytes.length / 2);
+    for (let i = 0; i < out.length; i++) {
+      out[i] = low + view.getUint16(2 * i, true) / 65535 * (high - low);
+    }
+    return out;
+  }
+
+  function buildDouble(box, mapBox, data) {
+    const g = data.double;
+    const n1 = g.dq10.length, n2 = g.dq20.length;
+    const start = data.paper_double.length ? data.paper_double[0] : [g.dq10[0], g.dq20[0]];
+    const i0 = nearestIndex(g.dq20, start[1]), j0 = nearestIndex(g.dq10, start[0]);
+    const c1 = control("double-dq10", "impact rate q̇10", g.dq10[0], g.dq10[n1 - 1],
+                       g.dq10[1] - g.dq10[0], g.dq10[j0], "rad/s");
+    const c2 = control("double-dq20", "impact rate q̇20", g.dq20[0], g.dq20[n2 - 1],
+                       g.dq20[1] - g.dq20[0], g.dq20[i0], "rad/s");
+    const state = {i: i0, j: j0, curves: null, t: null};
+    const tOf = k => state.t ? state.t[Math.round(k)] : 0;
+    const ct = control("double-time", "time t", 0, g.samples - 1, 1, g.samples - 1, "s",
+                       k => tOf(k).toFixed(4),
+                       v => state.t ? nearestIndex(state.t, v) : 0);
+    const readout = el("div", {class: "explore-readout", id: "double-readout"});
+    const timeline = el("div", {class: "explore-timeline", id: "double-timeline"});
+    const legend = el("div", {class: "explore-legend"}, REGIMES.map(([name, colour]) =>
+      el("span", {}, [el("i", {style: `background:${colour}`}), document.createTextNode(name)])));
+    const figQ = el("div", {class: "explore-plot", id: "double-q"});
+    const figDq = el("div", {class: "explore-plot", id: "double-dq"});
+    const figDraw = el("div", {class: "explore-plot explore-drawing", id: "double-drawing"});
+    const figMap = el("div", {class: "explore-plot explore-map", id: "double-map"});
+    box.replaceChildren(
+      el("div", {class: "explore-controls"}, [c1.row, c2.row]), readout, timeline, legend,
+      el("div", {class: "explore-figures"}, [figQ, figDq]),
+      el("div", {class: "explore-controls"}, [ct.row, playButton(ct, "double-play")]), figDraw);
+    const hint = el("p", {class: "explore-hint", id: "double-map-hint"});
+    mapBox.replaceChildren(figMap, hint);
+
+    const L1 = g.L1, L2 = g.L2;
+    const surface = L1 * Math.cos(g.q10 * DEG) + L2 * Math.cos(g.q20 * DEG);
+
+    function selected() { return [g.dq10[state.j], g.dq20[state.i]]; }
+
+    function drawChain() {
+      if (!state.curves) return;
+      const k = Math.round(ct.value);
+      const t = state.t[k];
+      const q1 = state.curves[0][k] * DEG, q2 = state.curves[1][k] * DEG;
+      const A = [L1 * Math.sin(q1), L1 * Math.cos(q1)];
+      const tip = [A[0] + L2 * Math.sin(q2), A[1] + L2 * Math.cos(q2)];
+      Plotly.react(figDraw, chainTraces([[0, 0], A, tip], surface),
+                   drawingLayout(`the chain at t = ${t.toFixed(3)} s (sample ${k + 1} of ${g.samples})`,
+                                 L1 + L2, surface), CONFIG);
+      const mark = timeMarker(t);
+      Plotly.relayout(figQ, {shapes: mark});
+      Plotly.relayout(figDq, {shapes: mark});
+    }
+
+    function update() {
+      state.j = nearestIndex(g.dq10, c1.value);
+      state.i = nearestIndex(g.dq20, c2.value);
+      const [a, b] = selected();
+      const i = state.i, j = state.j;
+      const tStop = g.t_stop[i][j], stop = g.stop[i][j];
+      const text = [el("p", {}, [el("strong", {text: "Stopping time (granlib's exact solution, computed by the build): "}),
+                                 el("span", {id: "double-t-stop", text: tStop === null ? "none"
+                                             : tStop.toFixed(9) + " s"}),
+                                 document.createTextNode(" — "),
+                                 el("span", {id: "double-stop-kind",
+                                             text: g.no_impact[i][j] ? "no impact"
+                                               : STOP_WORDS[stop]})]),
+                    el("p", {id: "double-case", text: `Case q̇10 = ${num(a)} rad/s, q̇20 = ${num(b)} rad/s ` +
+                      `(q10 = ${num(g.q10)}°, q20 = ${num(g.q20)}°), a point of the build's grid.`})];
+      readout.replaceChildren(...text);
+      if (g.no_impact[i][j]) {
+        state.curves = null;
+        timeline.replaceChildren(el("span", {class: "explore-none",
+          text: "These rates move the tip away from the bed: no impact."}));
+        Plotly.react(figQ, [], layout("q1(t), q2(t)", "t (s)", "angle (°)"), CONFIG);
+        Plotly.react(figDq, [], layout("q̇1(t), q̇2(t)", "t (s)", "rate (rad/s)"), CONFIG);
+        Plotly.react(figDraw, [], drawingLayout("no impact", L1 + L2, surface), CONFIG);
+        markMap();
+        return;
+      }
+      const curves = g.curves[i][j].map(decode);
+      const end = g.phases[i][j][g.phases[i][j].length - 1][0];
+      state.curves = curves;
+      state.t = curves[0].map((_, k) => end * k / (g.samples - 1));
+      ct.refresh();
+      // the regime timeline
+      let from = 0;
+      timeline.replaceChildren(...g.phases[i][j].map(([to, code]) => {
+        const share = 100 * Math.max(to - from, 0) / end;
+        const seg = el("span", {title: `${REGIMES[code][0]}: ${from.toFixed(4)}–${to.toFixed(4)} s`,
+                                "data-regime": REGIMES[code][0],
+                                style: `flex:0 0 ${share}%;background:${REGIMES[code][1]}`});
+        from = to;
+        return seg;
+      }));
+      const series = (k, name, colour) => ({x: state.t, y: curves[k], mode: "lines", name: name,
+                                            line: {color: colour, width: 2.2}});
+      Plotly.react(figQ, [series(0, "q1", BLUE), series(1, "q2", RED)],
+                   layout("q1(t), q2(t)", "t (s)", "angle (°)"), CONFIG);
+      Plotly.react(figDq, [series(2, "q̇1", BLUE), series(3, "q̇2", RED)],
+                   layout("q̇1(t), q̇2(t)", "t (s)", "rate (rad/s)"), CONFIG);
+      drawChain();
+      markMap();
+    }
+
+    function markMap() {
+      const [a, b] = selected();
+      Plotly.restyle(figMap, {x: [[a]], y: [[b]]}, [1]);
+      const t = g.t_stop[state.i][state.j];
+      hint.textContent = `Shown in the double pendulum's figures: q̇10 = ${num(a)}, ` +
+        `q̇20 = ${num(b)} rad/s (stopping time ${t === null ? "none" : t.toFixed(6) + " s"}). ` +
+        "Click a cell to load another case.";
+    }
+
+    // the map
+    const hover = g.t_stop.map((row, i) => row.map((t, j) => {
+      const head = `q̇10 = ${num(g.dq10[j])}, q̇20 = ${num(g.dq20[i])} rad/s<br>`;
+      if (g.no_impact[i][j]) return head + "no impact";
+      return head + (t === null ? STOP_WORDS[g.stop[i][j]] : `${t.toFixed(6)} s, ${STOP_WORDS[g.stop[i][j]]}`);
+    }));
+    Plotly.newPlot(figMap, [
+      {type: "heatmap", x: g.dq10, y: g.dq20, z: g.t_stop, text: hover, hoverinfo: "text",
+       colorscale: "Viridis", hoverongaps: false,
+       colorbar: {title: {text: "stopping time (s)", side: "right"}, thickness: 12}},
+      {type: "scatter", mode: "markers", x: [g.dq10[j0]], y: [g.dq20[i0]], hoverinfo: "skip",
+       marker: {symbol: "square-open", size: 14, color: "white", line: {width: 2}},
+       showlegend: false}],
+      layout("stopping time over (q̇10, q̇20)", "q̇10 (rad/s)", "q̇20 (rad/s)",
+             {height: 360, showlegend: false, margin: {l: 56, r: 8, t: 34, b: 44}}), CONFIG)
+      .then(() => {
+        figMap.on("plotly_click", ev => {
+          const p = ev.points.find(pt => pt.curveNumber === 0) || ev.points[0];
+          if (!p) return;
+          c1.set(p.x);
+          c2.set(p.y);
+        });
+      });
+    c1.onChange(update);
+    c2.onChange(update);
+    ct.onChange(drawChain);
+    update();
+    return state;
+  }
+
+  function start() {
+    const dataNode = document.getElementById("granlib-explore-data");
+    const single = document.getElementById("explore-single");
+    const double = document.getElementById("explore-double");
+    const map = document.getElementById("explore-map");
+    if (!dataNode || !window.Plotly) return;
+    const data = JSON.parse(dataNode.textContent);
+    api.data = data;
+    if (single) api.single = buildSingle(single, data);
+    if (double && map) api.double = buildDouble(double, map, data);
+    document.querySelectorAll(".granlib-explore").forEach(e => { e.dataset.status = "ready"; });
+  }
+
+  if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
+  else start();
+})();

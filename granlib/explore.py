@@ -1,0 +1,468 @@
+r"""Data and JavaScript for the book's interactive chapter ("Explore", ``notebooks/explore``).
+
+The chapter runs in the static HTML, offline.  Everything it shows comes from here:
+
+* :func:`single_grid` and :func:`double_grid` run granlib's exact ``events`` method on grids of
+  impact cases (a process pool over ``jobs`` workers) and keep the stopping time, how the run
+  ended and, for the double pendulum, the regime timeline and the four curves sampled at
+  ``samples`` evenly spaced instants (stored to 16 bits of each curve's range,
+  :func:`quantize`);
+* :func:`single_model_js` writes the single pendulum's equations into JavaScript with sympy's
+  JavaScript printer: the kinematics and Eq. (5) from :func:`granlib.derivation.derive_single`
+  (the expressions :mod:`granlib.codegen` turns into ``granlib/_generated.py``) and the force
+  law of :func:`granlib.forces.resistance_force` called on sympy symbols, so that the page can
+  simulate *any* impact case, not only the grid's (``book/_static/explore.js`` integrates them
+  with classical RK4 and locates each phase's end by re-stepping);
+* :func:`page_html` is the notebook's HTML output: the controls, the data (one JSON block, read
+  once) and the scripts, all served from the book's own files (``_static/plotly.min.js`` is the
+  copy of the pinned plotly package's bundle that Sphinx puts in the build).
+
+Nothing here draws or integrates anything itself; the numbers are granlib's.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import multiprocessing as mp
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import sympy as sp
+from sympy.printing.jscode import JavascriptCodePrinter
+
+from . import forces
+from .codegen import plain_symbols
+from .derivation import derive_single, linear_form, t
+from .double import simulate_double
+from .double import validate_impact as validate_double_impact
+from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
+from .single import simulate_single
+from .single import validate_impact as validate_single_impact
+
+__all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
+           "single_model_js", "page_html", "section_html", "paper_cases", "SECTIONS", "check_axis", "axis_values", "STOP_KINDS",
+           "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX", "NOTEBOOK_PARAMETERS",
+           "check_parameters", "finite_or_none"]
+
+#: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
+#: (status 0) with the stop kind of the library's ``stop_kind``.
+STOP_KINDS = {0: "turning point", 1: "rest", 2: "tip left the bed", 3: "t_max reached",
+              4: "no stop (other)"}
+
+#: Regimes of the double pendulum's events method, as codes for the page's timeline.
+REGIME_CODES = {"free": 0, "sliding z": 1, "sliding x": 2, "stick": 3}
+
+#: RK4 step (s) of the single pendulum run in the page, and its time limit (s): the time
+#: limit is ``simulate_single``'s default, so the page and the build's grid end alike.
+PAGE_STEP = 1e-4
+PAGE_T_MAX = 2.0
+
+#: Largest grid sizes the page accepts (points per axis): the data stays a few 100 kB.
+MAX_SINGLE_ANGLES, MAX_SINGLE_RATES, MAX_DOUBLE_RATES, MAX_SAMPLES = 30, 200, 60, 400
+
+
+# ------------------------------------------------------------------------------------------
+# grids
+# ------------------------------------------------------------------------------------------
+
+def check_axis(name: str, extent, count, max_count: int, lowest: float, highest: float,
+               unit: str) -> tuple[float, float, int]:
+    """Validate a grid axis given as ``extent = [start, stop]`` and ``count`` points.
+
+    Returns ``(start, stop, count)``; raises :class:`~granlib.params.ParameterError` with one
+    line naming ``name`` and its allowed range.
+    """
+    if not isinstance(extent, (list, tuple)) or len(extent) != 2:
+        raise ParameterError(f"{name} must be a pair [start, stop] ({unit}) (got {extent!r})")
+    start, stop = (check_number(name, v) for v in extent)
+    for v in (start, stop):
+        if not lowest <= v <= highest:
+            raise ParameterError(f"{name} must lie in [{lowest:g}, {highest:g}] {unit} "
+                                 f"(got {extent!r})")
+    if not start < stop:
+        raise ParameterError(f"{name} must be [start, stop] with start < stop (got {extent!r})")
+    count = check_count(name.replace("_range", "_count"), count, 2, max_count)
+    return start, stop, count
+
+
+#: The chapter's papermill parameters: name -> (kind, allowed range, unit).
+NOTEBOOK_PARAMETERS = {
+    "single_q0_range": ("axis", (1.0, 89.0), "deg"),
+    "single_q0_count": ("count", (2, MAX_SINGLE_ANGLES), ""),
+    "single_rate_range": ("axis", (-20.0, -0.01), "rad/s"),
+    "single_rate_count": ("count", (2, MAX_SINGLE_RATES), ""),
+    "double_rate_range": ("axis", (-20.0, 20.0), "rad/s"),
+    "double_rate_count": ("count", (2, MAX_DOUBLE_RATES), ""),
+    "double_q10": ("angle", (1.0, 89.0), "deg"),
+    "double_q20": ("angle", (1.0, 89.0), "deg"),
+    "curve_samples": ("count", (20, MAX_SAMPLES), ""),
+    "jobs": ("count", (1, 64), ""),
+}
+
+
+def check_parameters(values: dict) -> dict:
+    """Validate the chapter's papermill parameters (:data:`NOTEBOOK_PARAMETERS`).
+
+    Returns them normalised (floats, ints); raises :class:`~granlib.params.ParameterError`
+    with one line naming the first bad parameter and its allowed range.  ``jobs`` is capped at
+    the machine's processor count.
+    """
+    unknown = sorted(set(values) - set(NOTEBOOK_PARAMETERS))
+    if unknown:
+        raise ParameterError(f"unknown parameter {unknown[0]!r}; the chapter takes "
+                             f"{', '.join(NOTEBOOK_PARAMETERS)}")
+    out = {}
+    for name, (kind, (low, high), unit) in NOTEBOOK_PARAMETERS.items():
+        if name not in values:
+            raise ParameterError(f"parameter {name!r} is missing")
+        v = values[name]
+        if kind == "axis":
+            count_name = name.replace("_range", "_count")
+            start, stop, _ = check_axis(name, v, values.get(count_name, 2), 10**6, low, high,
+                                        unit)
+            out[name] = [start, stop]
+        elif kind == "angle":
+            v = check_number(name, v)
+            if not low <= v <= high:
+                raise ParameterError(f"{name} must lie in [{low:g}, {high:g}] {unit} (got {v!r})")
+            out[name] = v
+        else:
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise ParameterError(f"{name} must be an integer in [{low}, {high}] "
+                                     f"(got {v!r})")
+            out[name] = check_count(name, v, low, high)
+    out["jobs"] = min(out["jobs"], os.cpu_count() or 1)
+    return out
+
+
+def axis_values(start: float, stop: float, count: int) -> np.ndarray:
+    """``count`` evenly spaced values from ``start`` to ``stop``, rounded to 12 significant
+    digits so that a value the reader types (``-3`` rad/s) is a grid value exactly."""
+    return np.array([float(f"{v:.12g}") for v in np.linspace(start, stop, count)])
+
+
+def _pool(jobs: int):
+    # fork: the workers inherit the compiled kernels of the parent (no numba reload per worker)
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork"))
+
+
+def _map(function, cases, jobs):
+    jobs = check_count("jobs", jobs, 1, max(1, os.cpu_count() or 1))
+    if jobs == 1 or len(cases) < 2:
+        return [function(c) for c in cases]
+    with _pool(jobs) as pool:
+        return list(pool.map(function, cases, chunksize=max(1, len(cases) // (8 * jobs))))
+
+
+def _stop_code(result) -> int:
+    if result.status == 0:
+        return 1 if result.extras.get("stop_kind") == "rest" else 0
+    return {2: 2, 1: 3}.get(result.status, 4)
+
+
+def _single_case(case):
+    q0_deg, dq0 = case
+    r = simulate_single(q0_deg, dq0)
+    return r.stopping_time, _stop_code(r)
+
+
+def single_grid(q0_values, dq0_values, jobs: int = 2) -> dict:
+    """The single pendulum's exact stopping times on the grid ``q0_values x dq0_values``.
+
+    Parameters
+    ----------
+    q0_values : sequence of float
+        Impact angles q0 (degrees, in (0, 90)).
+    dq0_values : sequence of float
+        Impact rates q0' (rad/s, in [-1000, 0]).
+    jobs : int
+        Worker processes.
+
+    Returns
+    -------
+    dict
+        ``q0`` and ``dq0`` (the axes), ``t_stop`` (s; a list per angle, one value per rate,
+        None where the run has no stopping time) and ``stop`` (codes of :data:`STOP_KINDS`),
+        all from :func:`granlib.single.simulate_single` (method ``events``).
+    """
+    q0_values = [validate_single_impact(q, -1.0)[0] for q in q0_values]
+    dq0_values = [validate_single_impact(30.0, v)[1] for v in dq0_values]
+    cases = [(q, v) for q in q0_values for v in dq0_values]
+    out = _map(_single_case, cases, jobs)
+    n = len(dq0_values)
+    return {"q0": q0_values, "dq0": dq0_values,
+            "t_stop": [[out[i * n + j][0] for j in range(n)] for i in range(len(q0_values))],
+            "stop": [[out[i * n + j][1] for j in range(n)] for i in range(len(q0_values))]}
+
+
+def single_curves(cases, samples: int = 200) -> list[dict]:
+    """q(t) (degrees) and q'(t) (rad/s) of single-pendulum cases, sampled at ``samples``
+    evenly spaced instants from impact to the stopping time (or the run's end), from the dense
+    output of :func:`granlib.single.simulate_single`.
+
+    ``cases`` is a sequence of ``(q0_deg, dq0)``; each entry of the result holds ``q0``,
+    ``dq0``, ``t_stop``, ``stop``, ``t`` (s), ``q`` and ``dq``.
+    """
+    samples = check_count("samples", samples, 2, 10_000)
+    out = []
+    for q0_deg, dq0 in cases:
+        r = simulate_single(q0_deg, dq0)
+        end = r.stopping_time if r.stopping_time is not None else float(r.t[-1])
+        ts = np.linspace(0.0, end, samples)
+        y = r.sol(ts)
+        out.append({"q0": float(q0_deg), "dq0": float(dq0), "t_stop": r.stopping_time,
+                    "stop": _stop_code(r), "t": ts.tolist(),
+                    "q": np.degrees(y[0]).tolist(), "dq": y[1].tolist()})
+    return out
+
+
+def _double_case(case):
+    q10_deg, q20_deg, dq10, dq20, samples = case
+    try:
+        validate_double_impact(q10_deg, q20_deg, dq10, dq20, DoublePendulum())
+    except ParameterError as exc:  # the pair moves the tip out of the bed: no impact
+        return None, None, None, None, str(exc)
+    r = simulate_double(q10_deg, q20_deg, dq10, dq20)
+    end = r.stopping_time if r.stopping_time is not None else float(r.t[-1])
+    ts = np.linspace(0.0, end, samples)
+    y = r.sol(ts)
+    curves = np.vstack([np.degrees(y[0]), np.degrees(y[1]), y[2], y[3]])
+    phases = [(float(p.end), REGIME_CODES[p.regime]) for p in r.phases]
+    return r.stopping_time, _stop_code(r), phases, curves, None
+
+
+def quantize(values: np.ndarray) -> tuple[float, float, str]:
+    """``(low, high, data)``: ``values`` stored as unsigned 16-bit integers on [low, high]
+    (little-endian, base64), so that :func:`dequantize` restores each value to within
+    ``(high - low) / 131070``."""
+    values = np.asarray(values, dtype=float)
+    low, high = float(values.min()), float(values.max())
+    span = high - low
+    codes = (np.zeros(values.shape) if span == 0.0
+             else np.rint((values - low) / span * 65535.0))
+    data = base64.b64encode(codes.astype("<u2").tobytes()).decode("ascii")
+    return low, high, data
+
+
+def dequantize(low: float, high: float, data: str) -> np.ndarray:
+    """Inverse of :func:`quantize` (what the page does in JavaScript)."""
+    codes = np.frombuffer(base64.b64decode(data), dtype="<u2").astype(float)
+    return low + codes / 65535.0 * (high - low)
+
+
+def double_grid(dq10_values, dq20_values, q10_deg: float = 75.0, q20_deg: float = 45.0,
+                samples: int = 120, jobs: int = 2) -> dict:
+    """The double pendulum's exact solutions on the grid ``dq10_values x dq20_values``.
+
+    Parameters
+    ----------
+    dq10_values, dq20_values : sequence of float
+        Impact rates of links 1 and 2 (rad/s).  A pair that does not drive the tip into the
+        bed is kept as a cell with no impact (``t_stop`` and ``stop`` None).
+    q10_deg, q20_deg : float
+        Impact angles (degrees).
+    samples : int
+        Instants, evenly spaced from impact to the stopping time (or the run's end), at which
+        the curves are sampled from the solution's dense output.
+    jobs : int
+        Worker processes.
+
+    Returns
+    -------
+    dict
+        ``dq10``, ``dq20`` (axes), ``q10``, ``q20``, ``L1``, ``L2`` (m), ``samples``; per cell (row i = dq20,
+        column j = dq10, as a heat map draws them): ``t_stop`` (s or None), ``stop`` (code of
+        :data:`STOP_KINDS`), ``phases`` (list of ``[end time (s), regime code]``) and
+        ``curves`` (``[[low, high, data] x 4]`` for q1, q2 (degrees), q1', q2' (rad/s), see
+        :func:`quantize`), all from :func:`granlib.double.simulate_double` (method
+        ``events``).
+    """
+    q10_deg, q20_deg = (check_number(n, v) for n, v in (("q10", q10_deg), ("q20", q20_deg)))
+    samples = check_count("samples", samples, 2, MAX_SAMPLES)
+    dq10_values = [check_number("dq10", v) for v in dq10_values]
+    dq20_values = [check_number("dq20", v) for v in dq20_values]
+    cases = [(q10_deg, q20_deg, a, b, samples) for b in dq20_values for a in dq10_values]
+    out = _map(_double_case, cases, jobs)
+    n = len(dq10_values)
+    model = DoublePendulum()
+    grid = {"dq10": dq10_values, "dq20": dq20_values, "q10": q10_deg, "q20": q20_deg,
+            "L1": model.L1, "L2": model.L2, "samples": samples, "t_stop": [], "stop": [], "phases": [], "curves": [],
+            "no_impact": []}
+    for i in range(len(dq20_values)):
+        rows = [out[i * n + j] for j in range(n)]
+        grid["t_stop"].append([r[0] for r in rows])
+        grid["stop"].append([r[1] for r in rows])
+        grid["phases"].append([r[2] for r in rows])
+        grid["curves"].append([None if r[3] is None else [list(quantize(c)) for c in r[3]]
+                               for r in rows])
+        grid["no_impact"].append([r[4] is not None for r in rows])
+    return grid
+
+
+# ------------------------------------------------------------------------------------------
+# the single pendulum's equations in JavaScript
+# ------------------------------------------------------------------------------------------
+
+def _js_function(name: str, args: list[str], outputs: list[tuple[str, sp.Expr]]) -> str:
+    """A JavaScript function returning the array of ``outputs``, common subexpressions
+    eliminated (as :mod:`granlib.codegen` does for Python)."""
+    printer = JavascriptCodePrinter()
+    names = [n for n, _ in outputs]
+    # a float constant (pi/4 of the immersed volume) is printed as Python's shortest exact
+    # repr (the printer would round it to 15 digits)
+    exprs = [sp.sympify(e) for _, e in outputs]
+    exprs = [e.xreplace({f: sp.Symbol(repr(float(f))) for f in e.atoms(sp.Float)})
+             for e in exprs]
+    replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"),
+                                   optimizations="basic")
+    lines = [f"  {name}: function ({', '.join(args)}) {{",
+             f"    // returns [{', '.join(names)}]"]
+    lines += [f"    const {s} = {printer.doprint(e)};" for s, e in replacements]
+    lines.append(f"    return [{', '.join(printer.doprint(e) for e in reduced)}];")
+    lines.append("  },")
+    return "\n".join(lines)
+
+
+def _single_equations():
+    """The generated single-pendulum functions as (name, args, outputs), from the derivation
+    exactly as :func:`granlib.codegen.single_sources` reads them."""
+    d = derive_single()
+    s = d.symbols
+    q = d.q
+    A, B, b = linear_form([d.eq5], [q.diff(t, 2)], (s["F_x"], s["F_z"]))
+    kin = plain_symbols([d.z_T, d.L_E, d.V_E[0], d.V_E[2]], [(q, "q")], s)
+    dyn = plain_symbols([A[0, 0], b[0], B[0, 0], B[0, 1]], [(q, "q")], s)
+    return [("kinematics", ["q", "dq", "L", "q0"],
+             list(zip(["z_tip", "L_E", "V_Ex", "V_Ez"], kin, strict=True))),
+            ("dynamics", ["q", "dq", "m", "L", "q0", "g"],
+             list(zip(["inertia", "torque_gravity", "lever_x", "lever_z"], dyn, strict=True)))]
+
+
+_FORCE_ARGS = ["sgn_x", "v_x", "v_z", "z_tip", "tan_q", "cos_q", "d_c", "rho", "g", "beta",
+               "eta_h", "eta_vp", "lam_p", "eta_vw", "lam_w"]
+
+
+def _force_equations():
+    """Eq. (1)-(4) for a tip below the surface, from :func:`granlib.forces.resistance_force`
+    called on sympy symbols, once per sign of V_Ez (+1 plunging, -1 withdrawing, 0 level):
+    the sign selects the coefficients inside the library's own function."""
+    sym = {n: sp.Symbol(n, real=True) for n in _FORCE_ARGS}
+    sym["z_tip"] = sp.Symbol("z_tip", positive=True)  # below the surface: z_tip <= 0 is False
+    out = []
+    for name, sgn_z in (("force_plunging", 1), ("force_withdrawing", -1), ("force_level", 0)):
+        a = dict(sym)
+        f_x, f_z = forces.resistance_force(a["sgn_x"], sp.Integer(sgn_z), a["v_x"], a["v_z"],
+                                           a["z_tip"], a["tan_q"], a["cos_q"], a["d_c"],
+                                           a["rho"], a["g"], a["beta"], a["eta_h"],
+                                           a["eta_vp"], a["lam_p"], a["eta_vw"], a["lam_w"])
+        out.append((name, _FORCE_ARGS, [("F_x", sp.sympify(f_x)), ("F_z", sp.sympify(f_z))]))
+    z, d_c, rho, g, eta_h, eta_v, lam, cos_q = (
+        sp.Symbol(n, real=True) for n in ("z_tip", "d_c", "rho", "g", "eta_h", "eta_v", "lam",
+                                          "cos_q"))
+    volume = forces.immersed_volume(z, d_c, cos_q)
+    out.append(("static_bounds", ["z_tip", "cos_q", "d_c", "rho", "g", "eta_h", "eta_v", "lam"],
+                [("S_h", forces.static_horizontal_bound(z, d_c, rho, g, eta_h)),
+                 ("S_v", forces.static_vertical_bound(z, volume, d_c, rho, g, eta_v, lam))]))
+    return out
+
+
+def single_model_js(model: SinglePendulum | None = None) -> str:
+    """JavaScript source defining ``window.GranlibSingleModel``: the single pendulum's
+    generated kinematics and dynamics (Eq. 5), the force law (Eq. 1-4) and the static bounds,
+    plus ``params``, the model's parameters (SI units) under the names the functions take.
+    """
+    model = SinglePendulum() if model is None else model
+    if not isinstance(model, SinglePendulum):
+        raise ParameterError("model must be a SinglePendulum record")
+    c = model.coefficients
+    params = {"m": model.m, "L": model.L, "d_c": model.d_c, "rho": model.rho, "g": model.g,
+              "resistance": bool(model.resistance), "beta": c.beta, "eta_h": c.eta_h,
+              "eta_vp": c.eta_v_plunge, "lam_p": c.lambda_plunge, "eta_vw": c.eta_v_withdraw,
+              "lam_w": c.lambda_withdraw, "surface_tol": _surface_tol(),
+              "rate_zero": _paper_rate_zero(), "step": PAGE_STEP, "t_max": PAGE_T_MAX}
+    body = "\n".join(_js_function(*f) for f in _single_equations() + _force_equations())
+    return ("// Generated by granlib.explore.single_model_js from granlib/derivation.py and\n"
+            "// granlib/forces.py (sympy's JavaScript printer) -- do not edit.\n"
+            "window.GranlibSingleModel = {\n"
+            f"  params: {json.dumps(params)},\n{body}\n}};\n")
+
+
+def _surface_tol():
+    from .integrators import SURFACE_TOL
+    return SURFACE_TOL
+
+
+def _paper_rate_zero():
+    from .single import PAPER_RATE_ZERO
+    return PAPER_RATE_ZERO
+
+
+# ------------------------------------------------------------------------------------------
+# the page
+# ------------------------------------------------------------------------------------------
+
+def _json_for_html(data) -> str:
+    """JSON safe inside ``<script type="application/json">`` (no ``</`` can end it)."""
+    return json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+
+
+#: The page's sections, filled by ``explore.js``: id -> what the reader finds there.
+SECTIONS = {"single": "the single pendulum", "double": "the double pendulum",
+            "map": "the map of stopping times"}
+
+
+def section_html(name: str) -> str:
+    """The empty box ``explore.js`` fills with the controls and figures of section ``name``
+    (one of :data:`SECTIONS`); without JavaScript it says so."""
+    if name not in SECTIONS:
+        raise ParameterError(f"name must be one of {sorted(SECTIONS)} (got {name!r})")
+    return (f'<div id="explore-{name}" class="granlib-explore" data-status="loading">'
+            f'<p class="explore-noscript">The interactive figures of {SECTIONS[name]} need '
+            f'JavaScript.</p></div>\n')
+
+
+def page_html(data: dict, model_js: str, static: str = "../_static") -> str:
+    """The data and the scripts of the chapter, as one HTML fragment (a notebook's
+    ``text/html`` output; the sections' boxes, :func:`section_html`, may come before or after
+    it: ``explore.js`` starts once the whole page is parsed).
+
+    Parameters
+    ----------
+    data : dict
+        What the page shows: ``single`` (:func:`single_grid`), ``paper_single``
+        (:func:`single_curves` of the paper's cases), ``double`` (:func:`double_grid`) and
+        ``paper_double`` (the paper's double-pendulum rate pairs).
+    model_js : str
+        :func:`single_model_js`.
+    static : str
+        URL of the book's ``_static`` folder relative to the page.
+
+    Returns
+    -------
+    str
+        The style sheet link, the data as one JSON block, and the scripts: ``plotly.min.js``
+        and ``explore.js`` from ``static``, the generated model inline.  No URL names another
+        host.
+    """
+    text = _json_for_html(data)
+    return (f'<link rel="stylesheet" href="{static}/explore.css">\n'
+            f'<script type="application/json" id="granlib-explore-data">{text}</script>\n'
+            f'<script>{model_js}</script>\n'
+            f'<script src="{static}/plotly.min.js"></script>\n'
+            f'<script src="{static}/explore.js"></script>\n')
+
+
+def paper_cases() -> dict:
+    """The paper's impact cases (the keys of :mod:`granlib.reference`'s tables): single
+    pendulum ``(q0 (deg), q0' (rad/s))`` and double pendulum ``(q10', q20')`` pairs."""
+    from . import reference
+    return {"single": [(30.0, v) for v in sorted(reference.SINGLE_STOPPING_TIMES)],
+            "double": [(v, v) for v in sorted(reference.DOUBLE_STOPPING_TIMES)]}
+
+
+def finite_or_none(x):
+    """``x`` as a float, or None if it is None or not finite (JSON has no NaN)."""
+    return None if x is None or not math.isfinite(x) else float(x)
