@@ -115,6 +115,9 @@ sphinx:
       default_mode: light
     # the book's own style sheet (book/_static/granlib.css): long signatures wrap and wide
     # tables scroll in their own box, so no page scrolls sideways on a phone
-    html_static_path: [book/_static]
+    # ... and the pinned plotly package's own bundle, copied into _static by Sphinx at build
+    # time (the Explore chapter loads it; no CDN)
+    html_static_path: [book/_static,
+                       .venv/lib/python3.11/site-packages/plotly/package_data/plotly.min.js]
     html_css_files: [granlib.css]
     intersphinx_mapping: {}

@@ -18,6 +18,7 @@ parts:
       - file: notebooks/sweeps
       - file: notebooks/sensitivity
       - file: notebooks/animation
+      - file: notebooks/explore
       - file: notebooks/conclusion
   - caption: Using the book
     chapters:
