@@ -799,7 +799,7 @@ def _tolerance(value, name, n):
         raise ValueError(f"`{name}` has wrong shape: expected a scalar or shape ({n},).")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"`{name}` must be finite, got {value!r}.")
-    return np.ascontiguousarray(np.broadcast_to(arr, (n,)), dtype=np.float64)
+    return np.array(np.broadcast_to(arr, (n,)), dtype=np.float64)
 
 
 def solve(rhs, t_span, y0, args=None, events=None, directions=None, terminal=None,
