@@ -6,20 +6,29 @@ a sweep is exactly the ``--json`` output of the same command.
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 
+import numpy as np
+
 from .params import (
+    PHYSICAL_RANGE,
     DoublePendulum,
     ParameterError,
     ResistanceCoefficients,
     SinglePendulum,
+    check_angle_deg,
+    check_count,
     check_flag,
     check_number,
     check_positive,
+    check_range,
 )
 
 __all__ = ["INPUTS", "COEFFICIENTS", "METHODS", "defaults", "run_case", "validate_case",
-           "check_inputs", "summary_keys", "model_version", "is_fixed_step", "case_summary"]
+           "check_inputs", "summary_keys", "model_version", "is_fixed_step", "case_summary",
+           "CHAIN_INPUTS", "CHAIN_LISTS", "CHAIN_MAX_LINKS", "chain_defaults", "resolve_chain",
+           "chain_cells", "chain_input_names", "chain_entry_names"]
 
 #: Coefficient inputs: name (also the record field) -> help.
 COEFFICIENTS = {
@@ -93,11 +102,16 @@ _SUMMARY_KEYS = {
     "double": ("model", "method", "status", "message", "stopping_time", "steps", "regimes",
                "q1_min_deg", "q1_max_deg", "q2_min_deg", "q2_max_deg", "dq1_min", "dq1_max",
                "dq2_min", "dq2_max", "z_tip_max"),
+    "chain": ("model", "method", "status", "message", "stopping_time", "steps", "regimes",
+              "n_links", "q_min_deg", "q_max_deg", "dq_min", "dq_max", "z_tip_max",
+              "joint_in_bed", "stop_kind"),
 }
 _DOUBLE_EVENTS_KEYS = ("switches", "stop_kind")
 _DOUBLE_FIXED_KEYS = ("sign_flips_x", "sign_flips_z")
+_CHAIN_EVENTS_KEYS = ("switches", "tip_rest_time", "tip_held_to_end", "residual_energy")
 _REST_KEYS = {"single": ("rest_time", "rest_q_deg", "final_status"),
-              "double": ("rest_time", "rest_q1_deg", "rest_q2_deg", "final_status")}
+              "double": ("rest_time", "rest_q1_deg", "rest_q2_deg", "final_status"),
+              "chain": ("rest_time", "final_status")}
 
 
 def summary_keys(kind: str, method: str, until_rest: bool) -> tuple:
@@ -107,6 +121,8 @@ def summary_keys(kind: str, method: str, until_rest: bool) -> tuple:
     keys = _SUMMARY_KEYS[kind]
     if kind == "double":
         keys += _DOUBLE_FIXED_KEYS if is_fixed_step(method) else _DOUBLE_EVENTS_KEYS
+    if kind == "chain" and not is_fixed_step(method):
+        keys += _CHAIN_EVENTS_KEYS
     if until_rest:
         keys += _REST_KEYS[kind]
     return keys
@@ -115,7 +131,28 @@ def summary_keys(kind: str, method: str, until_rest: bool) -> tuple:
 #: The modules whose code decides a case's result (see :func:`model_version`).
 _MODEL_MODULES = ("_generated", "forces", "kernels", "integrators", "single", "double",
                   "params", "cases")
+#: ... and the chain's (granlib.chain), with every granlib module these import: found from
+#: their source (:func:`_imported_modules`), so that a module the engine gains counts at once.
+_CHAIN_MODULES = ("chain", "events", "_generated_chain")
 _MODEL_VERSION = []
+
+
+def _imported_modules(folder, roots):
+    """``roots`` and every module of the package in ``folder`` they import (``from . import
+    x``, ``from .x import y``, at any depth of the code), transitively, in a fixed order."""
+    import ast
+
+    seen, todo = [], list(roots)
+    while todo:
+        name = todo.pop(0)
+        if name in seen or not (folder / f"{name}.py").is_file():
+            continue
+        seen.append(name)
+        for node in ast.walk(ast.parse((folder / f"{name}.py").read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                todo += [a.name for a in node.names] if node.module is None \
+                    else [node.module.split(".")[0]]
+    return seen
 
 
 def model_version() -> str:
@@ -132,7 +169,8 @@ def model_version() -> str:
 
         digest = hashlib.sha256()
         folder = Path(__file__).resolve().parent
-        for name in _MODEL_MODULES:
+        chain = [m for m in _imported_modules(folder, _CHAIN_MODULES) if m not in _MODEL_MODULES]
+        for name in (*_MODEL_MODULES, *chain):
             digest.update(name.encode() + b"\0" + (folder / f"{name}.py").read_bytes())
         _MODEL_VERSION.append(f"{__version__}+{digest.hexdigest()[:12]}")
     return _MODEL_VERSION[0]
@@ -153,6 +191,12 @@ def check_inputs(kind: str, inputs: dict) -> None:
         if name in inputs:
             raise ParameterError(f"{name} is an argument of its own, not an input (got "
                                  f"{name}={inputs[name]!r} in the inputs)")
+    if kind == "chain":
+        known = {*CHAIN_INPUTS, *CHAIN_LISTS, *chain_entry_names()}
+        unknown = sorted(set(inputs) - known, key=str)
+        if unknown:
+            raise ParameterError(f"unknown parameter {unknown[0]!r} for the chain")
+        return
     unknown = sorted(set(inputs) - set(INPUTS[kind]), key=str)
     if unknown:
         raise ParameterError(f"unknown parameter {unknown[0]!r} for the {kind} pendulum")
@@ -173,7 +217,11 @@ def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: b
     """Check one case's inputs without simulating.
 
     Raises :class:`~granlib.params.ParameterError` naming the first bad input and its range.
+    For ``kind="chain"`` the inputs returned are :func:`resolve_chain`'s and the model is a
+    :class:`granlib.chain.Chain`.
     """
+    if kind == "chain":
+        return _validate_chain(inputs, method, until_rest)
     if not isinstance(kind, str) or kind not in INPUTS:
         raise ParameterError(f"model must be 'single' or 'double' (got {kind!r})")
     if not isinstance(inputs, dict):
@@ -208,7 +256,11 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
     """Run one case; return ``(result, summary)`` with ``summary`` the ``--json`` object.
 
     ``inputs`` maps input names (see :data:`INPUTS`) to values; missing ones take the defaults.
+    ``kind="chain"``: the inputs of :data:`CHAIN_INPUTS`, :data:`CHAIN_LISTS` and the per-link
+    entries (:func:`resolve_chain`).
     """
+    if kind == "chain":
+        return _run_chain(inputs, method, until_rest)
     v, model = validate_case(kind, inputs, method, until_rest)
     if kind == "single":
         from .single import simulate_single
@@ -249,3 +301,239 @@ def case_summary(job):
     """``run_case(*job)``'s summary alone (picklable: what a worker process sends back)."""
     kind, inputs, method, until_rest = job
     return run_case(kind, inputs, method=method, until_rest=until_rest)[1]
+
+
+# -- the chain of n links (granlib.chain) -----------------------------------------------------
+#
+# A chain case is flat too: the scalars of CHAIN_INPUTS, the per-link lists of CHAIN_LISTS
+# (sequences of n numbers) and per-link entries "q0_2", "L_3", ... (link 2's impact angle,
+# link 3's length), which set one entry of their list.  Missing lists take the defaults of
+# chain_defaults(n); n is given, or the length of the lists given, or 2.
+
+#: Most links of a chain (:data:`granlib.codegen.MAX_LINKS`, not imported: sympy is slow).
+CHAIN_MAX_LINKS = 6
+
+#: The chain's methods (:data:`granlib.chain.ALL_METHODS`, not imported here for speed).
+METHODS["chain"] = ("events", "euler", "heun", "rk4")
+
+#: The chain's per-link inputs: name -> help (one value per link, links 1 ... n from the pivot).
+CHAIN_LISTS = {
+    "q0": "impact angles from the vertical (deg), each in (0, 90)",
+    "dq0": "impact angular velocities (rad/s), each in [-1000, 1000]",
+    "m": "masses (kg), each in [{:g}, {:g}]".format(*PHYSICAL_RANGE["m"]),
+    "L": "lengths (m), each in [{:g}, {:g}]".format(*PHYSICAL_RANGE["L"]),
+}
+
+#: The chain's scalar inputs: name -> (default, help); ``n`` defaults to the lists' length.
+CHAIN_INPUTS = {
+    "n": (None, f"number of links, an integer in [1, {CHAIN_MAX_LINKS}] (default: the length "
+                f"of the lists given, else 2)"),
+    "d_c": (INPUTS["double"]["d_c"][0], "diameter of the last link (m)"),
+    "rho": (INPUTS["double"]["rho"][0], "bed density (kg/m^3)"),
+    "g": (INPUTS["double"]["g"][0], "gravity (m/s^2)"),
+    "step": (1e-6, "fixed step of the euler, heun and rk4 methods (s)"),
+    "t_max": (1.0, "time limit (s)"),
+    "threshold": (2e-3, "stop when every |q_i'| is below this (rad/s; two links or more)"),
+}
+CHAIN_INPUTS.update({n: (getattr(_C, n), h) for n, h in COEFFICIENTS.items()})
+
+#: What the defaults of the lists are (the command line's --help says it in these words).
+CHAIN_DEFAULTS_TEXT = (
+    "Omitted lists: --m and --L the paper's double pendulum for n = 2 (1, 1 kg; 0.3, 0.5 m), "
+    "otherwise n equal links of total mass 2 kg and total length 0.8 m (the double "
+    "pendulum's totals); --q0 n angles evenly spaced from 75 to 45 deg (60 for one link; "
+    "75, 45 for two, the paper's); --dq0 -5 rad/s for every link.")
+
+
+def chain_entry_names() -> list[str]:
+    """Every per-link entry input: ``q0_1`` ... ``L_6``."""
+    return [f"{name}_{i}" for name in CHAIN_LISTS for i in range(1, CHAIN_MAX_LINKS + 1)]
+
+
+def chain_defaults(n: int) -> dict:
+    """The lists of an n-link chain when they are not given (see :data:`CHAIN_DEFAULTS_TEXT`)."""
+    n = check_count("n", n, 1, CHAIN_MAX_LINKS)
+    if n == 2:
+        m, L = (1.0, 1.0), (0.3, 0.5)
+    else:
+        m, L = (2.0 / n,) * n, (0.8 / n,) * n
+    q0 = (60.0,) if n == 1 else tuple(75.0 - 30.0 * i / (n - 1) for i in range(n))
+    return {"q0": q0, "dq0": (-5.0,) * n, "m": m, "L": L}
+
+
+def _check_links(value):
+    """``n`` as an int in [1, CHAIN_MAX_LINKS] (an integral float such as 3.0 is accepted)."""
+    allowed = f"n must be an integer in [1, {CHAIN_MAX_LINKS}]"
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{allowed} (got {value!r})")
+    if not (math.isfinite(value) and value == int(value) and 1 <= value <= CHAIN_MAX_LINKS):
+        raise ParameterError(f"{allowed} (got {value!r})")
+    return int(value)
+
+
+def _check_list(name, value):
+    """A per-link list as a tuple of 1 ... CHAIN_MAX_LINKS finite floats."""
+    allowed = f"{name} must be a list of 1 to {CHAIN_MAX_LINKS} numbers, one per link"
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
+        raise ParameterError(f"{allowed} (got {value!r})")
+    if not 1 <= len(value) <= CHAIN_MAX_LINKS:
+        raise ParameterError(f"{allowed} (got {len(value)} numbers)")
+    return tuple(check_number(f"{name}_{i}", v) for i, v in enumerate(value, start=1))
+
+
+def _check_entry(name, value):
+    """One link's value, with the range the engine checks, named ``q0_2`` (link 2, from 1)."""
+    base = name.rsplit("_", 1)[0]
+    if base == "q0":
+        return check_angle_deg(name, value)
+    if base == "dq0":
+        value = check_number(name, value)
+        if abs(value) > 1000.0:
+            raise ParameterError(f"{name} must be in [-1000, 1000] rad/s (got {value!r})")
+        return value
+    lower, upper = PHYSICAL_RANGE[base]
+    return check_range(name, value, lower, upper, "kg" if base == "m" else "m")
+
+
+def _chain_links(inputs):
+    """n from the inputs: ``n``, else the length of the first list given, else 2."""
+    if inputs.get("n") is not None:
+        return _check_links(inputs["n"])
+    for name in CHAIN_LISTS:
+        if inputs.get(name) is not None:
+            return len(_check_list(name, inputs[name]))
+    return 2
+
+
+def resolve_chain(inputs: dict) -> dict:
+    """A chain case's inputs made whole: ``n`` (int), the four lists (tuples of n numbers,
+    entries applied, each in its range) and every scalar (defaults filled in).
+
+    Raises :class:`ParameterError` naming the first bad input: a list of the wrong length, an
+    entry of a link the chain does not have, a value out of its range.
+    """
+    check_inputs("chain", inputs)
+    for name in CHAIN_INPUTS:
+        if name != "n" and inputs.get(name) is not None:
+            check_number(name, inputs[name])
+    n = _chain_links(inputs)
+    lists = chain_defaults(n)
+    for name in CHAIN_LISTS:
+        if inputs.get(name) is not None:
+            given = _check_list(name, inputs[name])
+            if len(given) != n:
+                raise ParameterError(f"{name} must hold one value per link, n = {n} (got "
+                                     f"{len(given)}: {', '.join(f'{v:g}' for v in given)})")
+            lists[name] = given
+    for entry in chain_entry_names():
+        if inputs.get(entry) is not None:
+            name, link = entry.rsplit("_", 1)
+            value = check_number(entry, inputs[entry])
+            if int(link) > n:
+                raise ParameterError(f"{entry} sets link {link}, but the chain has n = {n} "
+                                     f"links ({entry} must name a link in [1, {n}])")
+            lists[name] = lists[name][:int(link) - 1] + (value,) + lists[name][int(link):]
+    for name, values in lists.items():
+        lists[name] = tuple(_check_entry(f"{name}_{i}", v) for i, v in enumerate(values, 1))
+    v = {"n": n, **lists}
+    v.update({k: (d if inputs.get(k) is None else float(inputs[k]))
+              for k, (d, _) in CHAIN_INPUTS.items() if k != "n"})
+    return v
+
+
+def chain_cells(inputs: dict) -> dict:
+    """Input name (``n``, ``q0_1`` ... ``L_6``, the scalars) -> value or None: what a sweep's
+    row shows of a chain case, the case made whole when it is valid, as given otherwise
+    (never raises)."""
+    try:
+        v = resolve_chain(inputs)
+    except ParameterError:
+        v = None
+    if v is None:  # an invalid combination: what was given, the defaults where they apply
+        v = {k: inputs.get(k, d) for k, (d, _) in CHAIN_INPUTS.items()}
+        try:
+            n = _chain_links(inputs)
+            defaults_ = chain_defaults(n)
+        except ParameterError:
+            n, defaults_ = inputs.get("n"), {}
+        v["n"] = n
+        for name in CHAIN_LISTS:
+            given = inputs.get(name)
+            values = list(given if given is not None else defaults_.get(name, ()))
+            for i in range(1, CHAIN_MAX_LINKS + 1):
+                if inputs.get(f"{name}_{i}") is not None and i <= len(values):
+                    values[i - 1] = inputs[f"{name}_{i}"]
+                elif inputs.get(f"{name}_{i}") is not None and i == len(values) + 1:
+                    values.append(inputs[f"{name}_{i}"])
+            v[name] = tuple(values)
+    cells = {"n": v["n"]}
+    for name in CHAIN_LISTS:
+        values = tuple(v[name])[:CHAIN_MAX_LINKS]
+        for i in range(1, CHAIN_MAX_LINKS + 1):
+            cells[f"{name}_{i}"] = values[i - 1] if i <= len(values) else None
+    cells.update({k: v[k] for k in CHAIN_INPUTS if k != "n"})
+    return cells
+
+
+def chain_input_names() -> list[str]:
+    """The chain's inputs as a sweep's columns hold them: n, q0_1 ... L_6, the scalars."""
+    return ["n", *chain_entry_names(), *(k for k in CHAIN_INPUTS if k != "n")]
+
+
+def _validate_chain(inputs, method, until_rest):
+    if not isinstance(inputs, dict):
+        raise ParameterError(f"inputs must be a dict of parameter name -> value (got "
+                             f"{inputs!r})")
+    if not isinstance(method, str) or method not in METHODS["chain"]:
+        raise ParameterError(f"method must be one of {METHODS['chain']} (got {method!r})")
+    check_flag("until_rest", until_rest)
+    v = resolve_chain(inputs)
+    check_positive("step", v["step"])  # ignored by events, still a mistake if not positive
+    from .chain import Chain, check_arguments
+
+    chain = Chain(m=v["m"], L=v["L"], d_c=v["d_c"], rho=v["rho"], g=v["g"],
+                  coefficients=ResistanceCoefficients(**{n: v[n] for n in COEFFICIENTS}))
+    check_arguments(list(v["q0"]), list(v["dq0"]), chain, method, v["step"], v["t_max"],
+                    v["threshold"], None, until_rest, 200)
+    return v, chain
+
+
+def _plain(value):
+    """numpy scalars and tuples inside a result as JSON's plain values."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(x) for x in value]
+    if isinstance(value, dict):
+        return {k: _plain(x) for k, x in value.items()}
+    return value
+
+
+def _run_chain(inputs, method, until_rest):
+    from .chain import simulate_chain
+
+    v, chain = _validate_chain(inputs, method, until_rest)
+    result = simulate_chain(list(v["q0"]), list(v["dq0"]), chain, method=method,
+                            step=v["step"], t_max=v["t_max"], threshold=v["threshold"],
+                            until_rest=until_rest)
+    raw = {"model": "chain", "method": result.method, "status": int(result.status),
+           "message": result.message, "stopping_time": _num(result.stopping_time),
+           "steps": int(result.steps), "regimes": [ph.to_dict() for ph in result.phases]}
+    raw.update(result.extras)
+    raw = _plain(raw)
+    if until_rest and raw.get("final_status") is None:
+        from .integrators import REST_MESSAGES
+
+        raw["final_status"] = REST_MESSAGES.get(result.status, result.message)
+    summary = {k: raw.get(k) for k in summary_keys("chain", method, until_rest)}
+    summary.update({k: val for k, val in raw.items() if k not in summary})
+    used = {"n": v["n"], **{k: list(v[k]) for k in CHAIN_LISTS},
+            **{k: v[k] for k in CHAIN_INPUTS if k != "n"}}
+    if not is_fixed_step(method):
+        used["step"] = None
+    summary["parameters"] = {**used, "method": method, "until_rest": until_rest}
+    return result, summary

@@ -1,4 +1,4 @@
-"""Command line: ``python -m granlib {single,double,reproduce,sweep} ...``.
+"""Command line: ``python -m granlib {single,double,chain,reproduce,sweep} ...``.
 
 Every physical parameter and coefficient has a flag (see :data:`granlib.cases.INPUTS`).  Bad
 input ends with exit code 2 and one line on stderr naming the parameter and its allowed range;
@@ -58,7 +58,18 @@ def _running_as_program():
 if _running_as_program():
     _install_signal_handlers()
 
-from .cases import INPUTS, METHODS, case_summary, flag, validate_case  # noqa: E402
+from .cases import (  # noqa: E402
+    CHAIN_DEFAULTS_TEXT,
+    CHAIN_INPUTS,
+    CHAIN_LISTS,
+    CHAIN_MAX_LINKS,
+    INPUTS,
+    METHODS,
+    case_summary,
+    chain_entry_names,
+    flag,
+    validate_case,
+)
 from .params import ParameterError  # noqa: E402
 
 __all__ = ["main", "build_parser"]
@@ -124,6 +135,66 @@ def _add_case_flags(parser, kind, as_axes):
                         help="continue past the paper's stopping time until the chain sticks")
 
 
+def _number_list(text):
+    try:
+        return tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a comma list of 1 to {CHAIN_MAX_LINKS} "
+                                         f"numbers, one per link, got {text!r}") from None
+
+
+_CHAIN_DESCRIPTION = (
+    "A chain of n = 1 ... 6 uniform links pinned at the pivot, its last link's tip striking the "
+    "bed (granlib.chain.simulate_chain).  Lists hold one value per link, from the pivot; n is "
+    "--n, or the length of the lists given, or 2.  " + CHAIN_DEFAULTS_TEXT + "  One link takes "
+    "the single pendulum's methods (events, euler) only.")
+
+_CHAIN_SWEEP_DESCRIPTION = (
+    _CHAIN_DESCRIPTION + "  Axes: a scalar flag (--n, --beta, --t-max ...) takes a value, a "
+    "comma list or START:STOP:N; a list flag takes one list (--q0 80,60,45) or several "
+    "separated by ';' (--q0 '80,60,45;70,50,40'); --q0-I, --dq0-I, --m-I, --L-I (I = 1 ... "
+    f"{CHAIN_MAX_LINKS}) sweep link I's entry alone (a value, a comma list or START:STOP:N) in "
+    "the list given or the default one (--dq0-2 -8:-1:8).  Columns: n, q0-1 ... L-6 (empty "
+    "beyond n), the scalars, method, until_rest, the --json outputs (lists as JSON text), "
+    "model_version.")
+
+
+def _add_chain_flags(parser, as_axes):
+    lists = "a list" if not as_axes else "a list, or lists separated by ';'"
+    if as_axes:
+        parser.add_argument("--n", dest="n", default=None, action=_Axis,
+                            help=CHAIN_INPUTS["n"][1] + ": a value, a comma list or "
+                                 "START:STOP:N")
+    else:
+        parser.add_argument("--n", dest="n", type=_number, default=None,
+                            help=CHAIN_INPUTS["n"][1])
+    for name, help_ in CHAIN_LISTS.items():
+        text = f"{help_}: {lists} of n numbers, comma-separated"
+        if as_axes:
+            parser.add_argument(flag(name), dest=name, default=None, action=_Axis, help=text)
+        else:
+            parser.add_argument(flag(name), dest=name, type=_number_list, default=None,
+                                help=text)
+    if as_axes:
+        for name in chain_entry_names():  # documented in the description: 24 of them
+            parser.add_argument(flag(name), dest=name, default=None, action=_Axis,
+                                help=argparse.SUPPRESS)
+    for name, (default, help_) in CHAIN_INPUTS.items():
+        if name == "n":
+            continue
+        if as_axes:
+            parser.add_argument(flag(name), dest=name, default=None, action=_Axis,
+                                help=f"{help_}: a value, a comma list or START:STOP:N "
+                                     f"[default: {default}]")
+        else:
+            parser.add_argument(flag(name), dest=name, type=_number, default=None,
+                                help=f"{help_} [default: {default}]")
+    parser.add_argument("--method", choices=METHODS["chain"], default="events")
+    parser.add_argument("--until-rest", dest="until_rest", action="store_true",
+                        help="continue past the paper's stopping time until the chain sticks "
+                             "(events only)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m granlib",
                      description="A kinematic chain plunging into granular matter.")
@@ -132,12 +203,21 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(kind, help=f"simulate the {kind} pendulum")
         _add_case_flags(p, kind, as_axes=False)
         p.add_argument("--json", action="store_true", help="print one JSON object")
+    p = sub.add_parser("chain", help="simulate a chain of 1 to 6 links",
+                       description=_CHAIN_DESCRIPTION)
+    _add_chain_flags(p, as_axes=False)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
     sub.add_parser("reproduce", help="the paper's six stopping times, reproduced")
     sweep = sub.add_parser("sweep", help="run a grid of cases into a CSV file")
     models = sweep.add_subparsers(dest="model", required=True, parser_class=_Parser)
-    for kind in ("single", "double"):
-        p = models.add_parser(kind, help=f"sweep the {kind} pendulum")
-        _add_case_flags(p, kind, as_axes=True)
+    for kind in ("single", "double", "chain"):
+        if kind == "chain":
+            p = models.add_parser(kind, help="sweep the chain of 1 to 6 links",
+                                  description=_CHAIN_SWEEP_DESCRIPTION)
+            _add_chain_flags(p, as_axes=True)
+        else:
+            p = models.add_parser(kind, help=f"sweep the {kind} pendulum")
+            _add_case_flags(p, kind, as_axes=True)
         p.add_argument("--csv", required=True,
                        help="output file (written atomically; a symbolic link is followed, a "
                             "device or pipe refused)")
@@ -199,6 +279,53 @@ def _run_model(args):
         print(json.dumps(summary, indent=2, allow_nan=False))
     else:
         _print_summary(kind, summary)
+    return 0
+
+
+def _chain_inputs(args):
+    names = ("n", *CHAIN_LISTS, *(k for k in CHAIN_INPUTS if k != "n"))
+    return {name: getattr(args, name) for name in names if getattr(args, name) is not None}
+
+
+def _print_chain_summary(s):
+    par = s["parameters"]
+
+    def joined(values):
+        return ", ".join(f"{v:g}" for v in values)
+
+    print(f"chain of {par['n']} link{'s' if par['n'] > 1 else ''}, q0 = {joined(par['q0'])} "
+          f"deg, dq0 = {joined(par['dq0'])} rad/s, method {s['method']}")
+    ts = s["stopping_time"]
+    print(f"  {s['message']}" + (f": stopping time {ts:.6f} s" if ts is not None else ""))
+    regimes = s["regimes"]
+    for ph in regimes[:12]:
+        print(f"  {ph['regime']:<12s} {ph['start']:.6f} -> {ph['end']:.6f} s  "
+              f"(ended by {ph['end_reason']})")
+    if len(regimes) > 12:
+        print(f"  ... {len(regimes) - 12} more regimes (see --json)")
+    if s.get("stop_kind") is not None:
+        print(f"  at the stopping time: {s['stop_kind']}")
+    if s.get("tip_rest_time") is not None:
+        held = ", held to the end" if s.get("tip_held_to_end") else ""
+        print(f"  tip held by the sand from {s['tip_rest_time']:.6f} s{held}")
+    if s.get("rest_time") is not None:
+        print(f"  at rest from {s['rest_time']:.6f} s")
+    elif par.get("until_rest"):
+        print(f"  not at rest: {s.get('final_status') or s['message']}")
+    ranges = ", ".join(f"q{i + 1} in [{lo:.2f}, {hi:.2f}] deg"
+                       for i, (lo, hi) in enumerate(zip(s["q_min_deg"], s["q_max_deg"],
+                                                        strict=True)))
+    print(f"  {ranges}, tip depth up to {s['z_tip_max'] * 1e3:.2f} mm")
+
+
+def _run_chain(args):
+    inputs = _chain_inputs(args)
+    validate_case("chain", inputs, args.method, args.until_rest)
+    summary = _in_worker(case_summary, ("chain", inputs, args.method, args.until_rest))
+    if args.json:
+        print(json.dumps(summary, indent=2, allow_nan=False))
+    else:
+        _print_chain_summary(summary)
     return 0
 
 
@@ -325,7 +452,7 @@ def _main(argv):
     try:
         args = parser.parse_args(_join_negative_values(argv))
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,
-               "sweep": _run_sweep}
+               "sweep": _run_sweep, "chain": _run_chain}
         return run[args.command](args)
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)

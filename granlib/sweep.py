@@ -50,9 +50,15 @@ from multiprocessing.connection import wait as _wait_for
 from pathlib import Path
 
 from .cases import (
+    CHAIN_INPUTS,
+    CHAIN_LISTS,
+    CHAIN_MAX_LINKS,
     INPUTS,
     METHODS,
     case_summary,
+    chain_cells,
+    chain_entry_names,
+    chain_input_names,
     flag,
     is_fixed_step,
     model_version,
@@ -125,6 +131,8 @@ def parse_axis(name: str, text) -> list[float]:
 def grid(kind: str, axes: dict) -> list[dict]:
     """All cases (dicts of input name -> value) of the product of ``axes``, in the order of
     ``axes`` (the last varying fastest)."""
+    if kind == "chain":
+        return _chain_grid(axes)
     if not isinstance(kind, str) or kind not in INPUTS:
         raise ParameterError(f"model must be 'single' or 'double' (got {kind!r})")
     if not isinstance(axes, dict):
@@ -135,6 +143,10 @@ def grid(kind: str, axes: dict) -> list[dict]:
             raise ParameterError(f"unknown parameter {name!r} for the {kind} pendulum")
     names = list(axes)
     values = [parse_axis(n, axes[n]) for n in names]
+    return _product(names, values)
+
+
+def _product(names, values):
     total = math.prod(len(v) for v in values)
     if total > MAX_CASES:
         raise ParameterError(f"the grid has {total} cases; at most {MAX_CASES} are allowed")
@@ -142,7 +154,59 @@ def grid(kind: str, axes: dict) -> list[dict]:
 
 
 def _shown(case):
-    return ", ".join(f"{_column(k)}={v:g}" for k, v in case.items())
+    return ", ".join(f"{_column(k)}={_shown_value(v)}" for k, v in case.items())
+
+
+def _shown_value(v):
+    if isinstance(v, tuple):  # a chain's list
+        return ",".join(f"{x:g}" for x in v)
+    return f"{v:g}"
+
+
+# -- the chain's axes -------------------------------------------------------------------------
+
+def parse_list_axis(name: str, text) -> list[tuple]:
+    """Values of a chain's list axis: per-link lists (``"80,60,45"``), alternatives separated
+    by ``;`` (``"80,60,45;70,50,40"``), or from Python a list of lists (or one list of
+    numbers)."""
+    allowed = (f"{name} must be a comma list of 1 to {CHAIN_MAX_LINKS} numbers, one per "
+               f"link, or several such lists separated by ';'")
+    if isinstance(text, (list, tuple)) and text and all(
+            isinstance(v, (list, tuple)) for v in text):
+        alternatives = [list(v) for v in text]
+    elif isinstance(text, (list, tuple)):
+        alternatives = [list(text)]
+    elif isinstance(text, str):
+        alternatives = [a.split(",") for a in text.split(";")]
+    else:
+        raise ParameterError(f"{allowed} (got {text!r})")
+    values = []
+    for alt in alternatives:
+        if not 1 <= len(alt) <= CHAIN_MAX_LINKS:
+            raise ParameterError(f"{allowed} (got {text!r})")
+        try:
+            numbers = tuple(float(v) if isinstance(v, str) else check_number(name, v)
+                            for v in alt)
+        except (ValueError, ParameterError):
+            raise ParameterError(f"{allowed} (got {text!r})") from None
+        if not all(math.isfinite(v) for v in numbers):
+            raise ParameterError(f"{name} must hold finite numbers (got {text!r})")
+        values.append(numbers)
+    return values
+
+
+def _chain_grid(axes):
+    if not isinstance(axes, dict):
+        raise ParameterError(f"axes must be a dict of parameter name -> value, comma list or "
+                             f"START:STOP:N (got {axes!r})")
+    known = {*CHAIN_INPUTS, *CHAIN_LISTS, *chain_entry_names()}
+    for name in axes:
+        if name not in known:
+            raise ParameterError(f"unknown parameter {name!r} for the chain")
+    names = list(axes)
+    values = [parse_list_axis(n, axes[n]) if n in CHAIN_LISTS else parse_axis(n, axes[n])
+              for n in names]
+    return _product(names, values)
 
 
 def checked_grid(kind, axes, method, until_rest):
@@ -221,6 +285,8 @@ _JSON_COLUMNS = {"phases", "regimes"}
 
 
 def _input_columns(kind):
+    if kind == "chain":
+        return [_column(n) for n in chain_input_names()]
     return [_column(n) for n in INPUTS[kind]]
 
 
@@ -296,8 +362,11 @@ def _check_row(kind, row, out_keys, extra):
         except _BadCell as exc:
             raise _BadCell(f"column {col}: {exc}") from None
 
-    for col in _input_columns(kind):
-        checked(col, _check_float, False)
+    if kind == "chain":
+        _check_chain_inputs(row, checked)
+    else:
+        for col in _input_columns(kind):
+            checked(col, _check_float, False)
     if row["method"] not in METHODS[kind]:
         raise _BadCell(f"column method: {row['method']!r} is not a method of the {kind} "
                        f"pendulum")
@@ -310,7 +379,9 @@ def _check_row(kind, row, out_keys, extra):
             continue
         if not_run and row[col] != "":
             raise _BadCell(f"column {col}: a row with status {status} holds no results")
-        if col in _INT_COLUMNS:
+        if kind == "chain" and col in _CHAIN_COLUMNS:
+            checked(col, _CHAIN_COLUMNS[col])
+        elif col in _INT_COLUMNS:
             checked(col, _check_int, col != "steps" or not_run)
         elif col in _JSON_COLUMNS:
             checked(col, _check_json)
@@ -326,6 +397,18 @@ def _check_row(kind, row, out_keys, extra):
         raise _BadCell(f"column {_VERSION_COLUMN} is empty")
     if not_run:
         return status
+    if kind == "chain":
+        from .chain import ChainResult
+
+        STATUS_MESSAGES = {  # noqa: N806  (the chain's own message of status 7 too)
+            s: ChainResult(t=None, y=None, status=s, stopping_time=None, method="").message
+            for s in (*STATUS_MESSAGES, JOINT_IN_BED)}
+        links = int(row["n"])
+        for name in CHAIN_LISTS:
+            given = sum(row[_column(f"{name}_{i}")] != "" for i in range(1, CHAIN_MAX_LINKS + 1))
+            if given != links:
+                raise _BadCell(f"columns {name}-1 ... {name}-{CHAIN_MAX_LINKS}: {given} values "
+                               f"for n = {links} links")
     if status not in STATUS_MESSAGES or row["message"] != STATUS_MESSAGES[status]:
         raise _BadCell(f"status {row['status']!r} and message {row['message']!r} do not agree")
     if (row["stopping_time"] == "") != (status != 0):
@@ -335,6 +418,56 @@ def _check_row(kind, row, out_keys, extra):
     if row[phases] == "":
         raise _BadCell(f"column {phases} is empty")
     return status
+
+
+#: The chain's status "a joint reached the bed" (:data:`granlib.chain.JOINT_IN_BED`).
+JOINT_IN_BED = 7
+
+
+def _check_bool(cell):
+    if cell not in ("", "true", "false"):
+        raise _BadCell(f"{cell!r} is not true or false")
+    return None if cell == "" else cell == "true"
+
+
+def _check_numbers(cell):
+    """A JSON list of finite numbers (a chain's per-link extrema), as granlib writes it."""
+    if cell == "":
+        return None
+    try:
+        value = json.loads(cell, parse_constant=_reject_constant)
+    except json.JSONDecodeError:
+        raise _BadCell(f"{cell[:40]!r} is not JSON") from None
+    if not isinstance(value, list) or not value or not all(
+            isinstance(v, float) and math.isfinite(v) for v in value):
+        raise _BadCell(f"{cell[:40]!r} is not a list of numbers, one per link")
+    if json.dumps(value, sort_keys=True, allow_nan=False) != cell:
+        raise _BadCell(f"{cell[:40]!r} is not written as granlib writes JSON")
+    return value
+
+
+#: The chain's output columns that are not plain numbers, and their checks.
+_CHAIN_COLUMNS = {"n_links": _check_int, "joint_in_bed": _check_int,
+                  "tip_held_to_end": _check_bool, "q_min_deg": _check_numbers,
+                  "q_max_deg": _check_numbers, "dq_min": _check_numbers,
+                  "dq_max": _check_numbers}
+
+
+def _check_chain_inputs(row, checked):
+    """A chain row's inputs: n an integer in [1, 6]; each list's cells finite numbers, the
+    first ones given and the rest empty; the scalars finite numbers."""
+    links = checked("n", _check_int, False)
+    if not 1 <= links <= CHAIN_MAX_LINKS:
+        raise _BadCell(f"column n: {row['n']!r} is not a number of links in [1, "
+                       f"{CHAIN_MAX_LINKS}]")
+    for name in CHAIN_LISTS:
+        cells = [_column(f"{name}_{i}") for i in range(1, CHAIN_MAX_LINKS + 1)]
+        values = [checked(col, _check_float) for col in cells]
+        if None in values and any(v is not None for v in values[values.index(None):]):
+            raise _BadCell(f"columns {cells[0]} ... {cells[-1]}: a gap between links")
+    for name in CHAIN_INPUTS:
+        if name != "n":
+            checked(_column(name), _check_float, False)
 
 
 def read_rows(path: Path) -> tuple[list[str], list[dict]]:
@@ -367,6 +500,13 @@ def _reusable_rows(kind, path):
     header, rows = read_rows(path)
     refuse = f"csv: {str(path)!r} is not a granlib {kind}-pendulum sweep file"
     other = "double" if kind == "single" else "single"
+    if kind == "chain":
+        refuse = f"csv: {str(path)!r} is not a granlib chain sweep file"
+        other = next((o for o in ("single", "double")
+                      if header[:len(_input_columns(o))] == _input_columns(o)), other)
+    elif header[:len(_input_columns("chain"))] == _input_columns("chain"):
+        raise ParameterError(f"{refuse} (it is a sweep of the chain); remove it or choose "
+                             f"another --csv")
     if header[:len(_input_columns(other))] == _input_columns(other):
         raise ParameterError(f"{refuse} (it is a sweep of the {other} pendulum); remove it or "
                              f"choose another --csv")
@@ -496,6 +636,8 @@ def estimate_seconds(kind: str, cases: list, method: str, jobs: int) -> float:
     """A rough wall-clock estimate (s) of computing ``cases`` on ``jobs`` processes."""
     from .cases import defaults
 
+    if kind == "chain":
+        return _estimate_chain(cases, method, jobs)
     base = defaults(kind)
     if is_fixed_step(method):
         cost = _STEP_COST.get(method, 3e-7)
@@ -503,6 +645,24 @@ def estimate_seconds(kind: str, cases: list, method: str, jobs: int) -> float:
                    for c in cases) * cost
     else:
         work = len(cases) * _EVENTS_COST[kind]
+    return work / max(1, min(jobs, len(cases)))
+
+
+def _estimate_chain(cases, method, jobs):
+    """A chain's estimate: the double pendulum's costs scaled by n / 2 (an events case) and
+    n (a fixed step, whose linear solve grows with n)."""
+    work = 0.0
+    for c in cases:
+        try:
+            links = int(chain_cells(c)["n"])
+        except (TypeError, ValueError):
+            links = 2
+        if is_fixed_step(method):
+            t_max = c.get("t_max", CHAIN_INPUTS["t_max"][0])
+            step = c.get("step", CHAIN_INPUTS["step"][0])
+            work += min(t_max / step, 1e8) * _STEP_COST.get(method, 3e-7) * links
+        else:
+            work += _EVENTS_COST["double"] * links / 2
     return work / max(1, min(jobs, len(cases)))
 
 
@@ -756,6 +916,15 @@ def _rows_of(kind, cases, reasons, method, until_rest, jobs, progress, isolate, 
     return rows, len(todo)
 
 
+def _chain_cell(name, value):
+    """A chain's input cell: n an integer, the others as granlib writes numbers."""
+    if value is None:
+        return ""
+    if name == "n":
+        return str(int(value)) if float(value) == int(value) else _cell(float(value))
+    return _cell(float(value))
+
+
 def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
               until_rest: bool = False, jobs: int | None = None, resume: bool = False,
               progress=False, isolate: bool = False) -> dict:
@@ -772,8 +941,11 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
     check_flag("resume", resume)
     check_flag("isolate", isolate)
     progress = _check_progress(progress)
-    defaults = {n: d for n, (d, _) in INPUTS[kind].items()}
-    keys = [tuple(_cell(float((defaults | c)[n])) for n in INPUTS[kind]) for c in cases]
+    if kind == "chain":
+        keys = [tuple(_chain_cell(k, v) for k, v in chain_cells(c).items()) for c in cases]
+    else:
+        defaults = {n: d for n, (d, _) in INPUTS[kind].items()}
+        keys = [tuple(_cell(float((defaults | c)[n])) for n in INPUTS[kind]) for c in cases]
     out_keys = _output_keys(kind, method, until_rest)
 
     reused, old_extra = {}, []
