@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
 
-__all__ = ["animate_single", "animate_double", "to_offline_html"]
+__all__ = ["animate_single", "animate_double", "animate_chain", "to_offline_html"]
 
 # matplotlib's JavaScript player links Font Awesome from a CDN for its button icons; the book
 # must fetch nothing from another host, so the link is dropped and the icons become characters
@@ -152,4 +152,32 @@ def animate_double(result, q10_deg, q20_deg, model=None, frames=60, t_end=None):
     surface = model.L1 * math.cos(q10) + model.L2 * math.cos(q20)
     return _animate(t, joints, surface, E, F.T,
                     f"double pendulum, q10 = {q10_deg:g}, q20 = {q20_deg:g} deg",
+                    0.3 / max(1e-9, abs(F).max()), 80)
+
+
+def animate_chain(result, q0_deg, chain, frames=60, t_end=None, title=None):
+    """Animation of an ``events`` result of :func:`granlib.chain.simulate_chain` (n links,
+    impact angles ``q0_deg`` in degrees) from impact to ``t_end`` (default: the stopping
+    time, or the end of a run that has none).
+
+    The joints are :func:`granlib.chain_study.joint_positions`, E and the tip depth the
+    generated chain terms', the force at E :func:`granlib.chain_study.force_along`.
+    """
+    from .chain import chain_terms
+    from .chain_study import force_along, joint_positions
+
+    n = chain.n
+    t_end = _end(result, t_end)
+    t = np.linspace(0.0, t_end, frames)
+    y = result.sol(t)
+    q0 = np.radians(q0_deg)
+    joints = joint_positions(y[:n], chain)  # (frames, n + 1, 2)
+    terms = chain_terms(n)
+    L_E = np.array([terms(s[:n], s[n:], chain.m, chain.L, q0, chain.g)[n * n + 3 * n + 3]
+                    for s in y.T])
+    E = joints[:, -2] + L_E[:, None] * np.stack([np.sin(y[n - 1]), np.cos(y[n - 1])], axis=1)
+    F = force_along(result, q0_deg, chain, t)
+    surface = float(joint_positions(q0, chain)[-1, 1])
+    angles = ", ".join(f"{v:g}" for v in q0_deg)
+    return _animate(t, joints, surface, E, F.T, title or f"{n} links, q0 = ({angles}) deg",
                     0.3 / max(1e-9, abs(F).max()), 80)

@@ -24,7 +24,7 @@ from . import _generated as gen
 from . import forces
 from .params import ParameterError, check_count, check_positive
 
-__all__ = ["EnergyAudit", "TERMS", "audit_single", "audit_double"]
+__all__ = ["EnergyAudit", "TERMS", "audit_single", "audit_double", "audit_chain"]
 
 #: The four resistance terms, in the order of the paper's equations (3), (4), (1), (2).
 TERMS = ("static_h", "static_v", "drag_h", "drag_v")
@@ -168,3 +168,57 @@ def audit_double(result, q10_deg, q20_deg, model=None, t_end=None,
     return _audit(result, model, t_end, n_per_phase,
                   lambda s: gen.double_kinematics(*s, *geo),
                   lambda s: gen.double_energy(*s, *dyn), 1)
+
+
+def audit_chain(result, q0_deg, chain=None, t_end=None, n_per_phase=2001) -> EnergyAudit:
+    """Energy audit of an ``events`` result of :func:`granlib.chain.simulate_chain` (n links).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (dense ``sol`` and signed phases).
+    q0_deg : sequence of float
+        Its impact angles (deg), one per link.
+    chain : Chain, optional
+        Its chain (the paper's double pendulum by default).
+    t_end, n_per_phase
+        As for :func:`audit_single`.
+
+    Notes
+    -----
+    One link is the single pendulum's run (:func:`granlib.chain.simulate_chain` delegates to
+    it) and is audited by :func:`audit_single`.  For n >= 2 the positions and velocities of E
+    come from the generated chain terms (:func:`granlib.chain.kinematics`) and the energies
+    from :func:`granlib.chain.state_info`: the potential energy is that of the configuration
+    at rest, the kinetic energy the difference.  While the sand holds the tip of a chain of
+    three links or more (regime ``"stick"``) the links above still move, but E does not: the
+    resistance does no work and the mechanical energy stays constant.
+    """
+    from . import chain as chain_mod
+    from .params import SinglePendulum
+
+    chain = chain_mod.Chain() if chain is None else chain
+    q0_deg = [float(v) for v in q0_deg]
+    if len(q0_deg) != chain.n:
+        raise ParameterError(f"q0_deg must hold one angle per link: {chain.n} (got "
+                             f"{len(q0_deg)})")
+    if chain.n == 1:
+        model = SinglePendulum(m=chain.m[0], L=chain.L[0], d_c=chain.d_c, rho=chain.rho,
+                               g=chain.g, coefficients=chain.coefficients,
+                               resistance=chain.resistance)
+        return audit_single(result, q0_deg[0], model, t_end, n_per_phase)
+    n = chain.n
+    p = chain.pack(np.radians(q0_deg))
+
+    def kinematics(s):
+        z, vx, vz = chain_mod.kinematics(np.ascontiguousarray(s), p)
+        return z, 0.0, vx, vz  # L_E is not needed by the audit
+
+    def energy(s):
+        s = np.ascontiguousarray(s)
+        total = chain_mod.state_info(s, p)[2]
+        still = np.concatenate([s[:n], np.zeros(n)])
+        potential = chain_mod.state_info(still, p)[2]
+        return total - potential, potential
+
+    return _audit(result, chain, t_end, n_per_phase, kinematics, energy, n - 1)

@@ -24,7 +24,8 @@ from . import _generated as gen
 from .derivation import derive_double, derive_single
 from .params import DoublePendulum, SinglePendulum
 
-__all__ = ["single_points", "double_points", "sketch_single", "sketch_double"]
+__all__ = ["single_points", "double_points", "sketch_single", "sketch_double", "chain_points",
+           "sketch_chain"]
 
 _BED = "#e8d7b0"      # sand
 _ROD = "#1f3a93"      # links
@@ -212,4 +213,48 @@ def sketch_double(q1_deg: float = 62.0, q2_deg: float = 30.0, q10_deg: float = 7
     ax.annotate(r"$z_T$", (T[0] + 0.11, (s + T[1]) / 2), color=_MARK, fontsize=12,
                 va="center")
     _finish(ax, xs, zs)
+    return ax, pts
+
+
+# -- chains of n links -------------------------------------------------------------------------
+
+def chain_points(q_deg, q0_deg, chain):
+    """Named points of a chain of n links (:class:`granlib.chain.Chain`) at angles ``q_deg``
+    (impact at ``q0_deg``), one angle per link (deg).
+
+    Returns a dict with ``joints`` ((n + 1, 2): O, the ends of links 1 ... n, the last being
+    the tip T), ``E`` (x, z) (m), ``surface`` (m below O), ``z_T`` and ``L_E`` (m).  The joints
+    are those of :func:`granlib.chain_study.joint_positions`; ``z_T`` and ``L_E`` come from the
+    generated chain terms (:func:`granlib.chain.chain_terms`).
+    """
+    from .chain import chain_terms
+    from .chain_study import joint_positions
+
+    n = chain.n
+    q, q0 = np.radians(q_deg), np.radians(q0_deg)
+    joints = joint_positions(q, chain)
+    out = chain_terms(n)(q, np.zeros(n), chain.m, chain.L, q0, chain.g)
+    z_T, L_E = float(out[n * n + 3 * n + 2]), float(out[n * n + 3 * n + 3])
+    E = joints[-2] + L_E * np.array([math.sin(q[-1]), math.cos(q[-1])])
+    surface = float(joint_positions(q0, chain)[-1, 1])
+    return {"joints": joints, "E": E, "T": joints[-1], "surface": surface, "z_T": z_T,
+            "L_E": L_E}
+
+
+def sketch_chain(q_deg, q0_deg, chain, ax=None, color=_ROD, label=None, bed=True):
+    """Draw a chain of n links at angles ``q_deg`` (impact at ``q0_deg``): the links, its
+    joints, the pivot and (``bed``) the bed below the surface through the tip at impact.
+
+    Returns ``(ax, points)`` with the :func:`chain_points` that were drawn.
+    """
+    pts = chain_points(q_deg, q0_deg, chain)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.0, 4.0), layout="constrained")
+    J = pts["joints"]
+    if bed:
+        xlim = (min(J[:, 0].min(), 0.0) - 0.05, J[:, 0].max() + 0.08)
+        _bed(ax, pts["surface"], xlim, 0.12)
+    ax.plot(J[:, 0], J[:, 1], "-o", color=color, lw=2.5, ms=4, label=label,
+            solid_capstyle="round")
+    _pivot(ax, J[0])
     return ax, pts

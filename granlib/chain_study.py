@@ -1,0 +1,313 @@
+r"""Longer chains (issue 11): one chain of fixed length and mass cut into n links.
+
+Two ways of cutting it are studied (:data:`FAMILIES`):
+
+``"equal"``
+    n equal links, each of mass M/n and length L/n.  The impact shape is a list of angles
+    spread over the links by :func:`impact_shape`.
+``"split_upper"``
+    The paper's double pendulum with its upper link cut into n - 1 equal links: the striking
+    link keeps the double pendulum's share of the mass and of the length
+    (``m2 / (m1 + m2)``, ``L2 / (L1 + L2)`` of :class:`~granlib.params.DoublePendulum`) and the
+    last listed angle; the links above share the rest and the other angles.  n = 2 with
+    M = 2 kg, L = 0.8 m and angles (75, 45) degrees is the paper's double pendulum.
+
+Every chain is struck as a rigid body turning about the pivot O (all rates equal, as the
+paper's double pendulum with ``dq10 = dq20``), the rate chosen so that the tip moves at the
+given speed: :math:`\dot q_i = -v / |OT|` (:func:`rigid_impact_rates`).
+
+A case is run by :func:`run_case` and summarised as a plain dict (what the chapter's tables
+and the tests read); :func:`run_cases` runs many on worker processes.  No physics is computed
+here: the runs are :func:`granlib.chain.simulate_chain`'s, the energies
+:func:`granlib.energy.audit_chain`'s.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from . import chain as chain_mod
+from . import events
+from .chain import ALL_METHODS, Chain, simulate_chain
+from .codegen import MAX_LINKS
+from .params import (
+    PHYSICAL_RANGE,
+    DoublePendulum,
+    ParameterError,
+    check_angle_deg,
+    check_count,
+    check_number,
+    check_positive,
+)
+
+__all__ = ["FAMILIES", "NOTEBOOK_PARAMETERS", "MAX_TIP_SPEED", "impact_shape", "study_chain",
+           "joint_positions", "rigid_impact_rates", "force_along", "run_case", "run_cases",
+           "check_parameters", "outcome"]
+
+#: The two ways of cutting the chain (see the module's docstring).
+FAMILIES = ("equal", "split_upper")
+
+#: Largest tip speed at impact accepted by the chapter (m/s).
+MAX_TIP_SPEED = 20.0
+
+#: How a run ended, in words (``status`` of :func:`granlib.chain.simulate_chain`).
+OUTCOMES = {0: "stopped (criterion met)", 1: "still moving at t_max", 2: "tip left the bed",
+            3: "switch limit", 4: "step limit", 5: "step too coarse", 6: "solver failure",
+            events.JOINT_IN_BED: "joint reached the bed"}
+
+
+def outcome(status: int) -> str:
+    """How a run with ``status`` ended, in words."""
+    return OUTCOMES.get(int(status), f"status {status}")
+
+
+def impact_shape(q0_deg, n: int) -> list:
+    """Impact angles (deg) of n links spread from the listed angles ``q0_deg``.
+
+    The listed angles are placed at equal intervals along the chain, the first at the pivot
+    end, the last at the tip end; link i (1 ... n) takes the piecewise-linear interpolation at
+    ``s_i = (i - 1) / (n - 1)`` (a single link: ``s = 1/2``).  With ``(75, 45)``: one link at
+    60, two at 75 and 45, three at 75, 60 and 45 degrees.
+    """
+    q0 = np.asarray(q0_deg, dtype=float)
+    n = check_count("n", n, 1, MAX_LINKS)
+    s = np.array([0.5]) if n == 1 else np.linspace(0.0, 1.0, n)
+    nodes = np.linspace(0.0, 1.0, q0.size) if q0.size > 1 else np.zeros(1)
+    return [float(v) for v in (np.interp(s, nodes, q0) if q0.size > 1 else
+                               np.full(n, q0[0]))]
+
+
+def study_chain(family: str, n: int, total_mass: float = 2.0, total_length: float = 0.8,
+                q0_deg=(75.0, 45.0)) -> tuple:
+    """``(Chain, impact angles (deg))`` of the chain of ``family`` with ``n`` links."""
+    if family not in FAMILIES:
+        raise ParameterError(f"family must be one of {FAMILIES} (got {family!r})")
+    n = check_count("n", n, 1 if family == "equal" else 2, MAX_LINKS)
+    if family == "equal":
+        return (Chain(m=(total_mass / n,) * n, L=(total_length / n,) * n),
+                impact_shape(q0_deg, n))
+    if len(q0_deg) < 2:
+        raise ParameterError("q0_deg must hold at least two angles for the split upper link")
+    paper = DoublePendulum()
+    mass_share = paper.m2 / (paper.m1 + paper.m2)
+    length_share = paper.L2 / (paper.L1 + paper.L2)
+    k = n - 1
+    m = (total_mass * (1.0 - mass_share) / k,) * k + (total_mass * mass_share,)
+    L = (total_length * (1.0 - length_share) / k,) * k + (total_length * length_share,)
+    return Chain(m=m, L=L), impact_shape(q0_deg[:-1], k) + [float(q0_deg[-1])]
+
+
+def joint_positions(q, chain: Chain) -> np.ndarray:
+    """Positions (x, z) (m, z down) of O and of the ends of links 1 ... n for angles ``q``
+    (rad): array (n + 1, 2), or (k, n + 1, 2) for ``q`` of shape (n, k).
+
+    Link i runs from joint i - 1 along (sin q_i, cos q_i), as in
+    :func:`granlib.derivation.derive_chain`.
+    """
+    q = np.asarray(q, dtype=float)
+    L = np.asarray(chain.L)[:, None] if q.ndim == 2 else np.asarray(chain.L)
+    steps = np.stack([L * np.sin(q), L * np.cos(q)], axis=-1)  # (n, [k,] 2)
+    ends = np.cumsum(steps, axis=0)
+    out = np.concatenate([np.zeros_like(ends[:1]), ends], axis=0)
+    return np.moveaxis(out, 0, 1) if q.ndim == 2 else out
+
+
+def rigid_impact_rates(chain: Chain, q0_deg, tip_speed: float) -> list:
+    """Equal rates (rad/s) of every link that move the tip at ``tip_speed`` (m/s) into the
+    bed: the chain turning as a rigid body about O, :math:`\\dot q = -v / |OT|`."""
+    tip = joint_positions(np.radians(q0_deg), chain)[-1]
+    rate = -float(tip_speed) / math.hypot(*tip)
+    return [rate] * chain.n
+
+
+def force_along(result, q0_deg, chain: Chain, t) -> np.ndarray:
+    """The resistance at E (N), array (2, k), along an ``events`` result at times ``t``: the
+    sign law of each regime, the equivalent control of a held component included (zero
+    outside the bed)."""
+    t = np.asarray(t, dtype=float)
+    y = result.sol(t)
+    F = np.zeros((2, t.size))
+    if chain.n == 1:
+        from .params import SinglePendulum
+        from .single import resistance_along
+
+        model = SinglePendulum(m=chain.m[0], L=chain.L[0], d_c=chain.d_c, rho=chain.rho,
+                               g=chain.g, coefficients=chain.coefficients,
+                               resistance=chain.resistance)
+        return np.nan_to_num(np.asarray(resistance_along(result, q0_deg[0], model, t)[1]))
+    p = chain.pack(np.radians(q0_deg))
+    lay = events.layout(chain.n)
+    for ph in result.phases:
+        for i in np.flatnonzero((t >= ph.start) & (t <= ph.end)):
+            r = chain_mod.regime_terms(np.ascontiguousarray(y[:, i]), p, ph.sgn_x, ph.sgn_z)
+            F[:, i] = r[lay.force:lay.force + 2]
+    return F
+
+
+def _held_from(phases):
+    """Start (s) of the last ``"stick"`` regime if it lasts to the end of the run, else None."""
+    if phases and phases[-1].regime == "stick":
+        return float(phases[-1].start)
+    return None
+
+
+def run_case(case: dict) -> dict:
+    """Run one case and summarise it.
+
+    ``case`` holds ``family``, ``n``, ``tip_speed`` (m/s), ``total_mass`` (kg),
+    ``total_length`` (m), ``q0_deg`` (the listed angles), ``method``, ``t_max`` (s).  The
+    summary holds the case, the chain (``m``, ``L``, ``q0``, ``dq0``), the run's ``status``
+    (and :func:`outcome`), ``end_time``, ``stopping_time``, ``z_tip_max`` (m), the stop's
+    readings of :func:`granlib.chain.stop_summary` (``stop_kind``, ``tip_rest_time``,
+    ``tip_held_to_end``, ``residual_energy``) and ``held_from`` (the start of a hold that
+    lasts to the end), ``joint_in_bed``, and for an ``events`` run the energy audit
+    (``work`` per term, ``initial_energy``, ``final_energy``, ``balance_error``, J);
+    ``runtime`` (s) is the wall time of the simulation.
+    """
+    from .energy import TERMS, audit_chain
+
+    chain, q0 = study_chain(case["family"], case["n"], case["total_mass"],
+                            case["total_length"], case["q0_deg"])
+    dq0 = rigid_impact_rates(chain, q0, case["tip_speed"])
+    start = time.perf_counter()
+    r = simulate_chain(q0, dq0, chain, method=case["method"], t_max=case["t_max"])
+    runtime = time.perf_counter() - start
+    ex = r.extras
+    out = dict(case, m=list(chain.m), L=list(chain.L), q0=q0, dq0=dq0, status=int(r.status),
+               outcome=outcome(r.status), end_time=float(r.t[-1]),
+               stopping_time=r.stopping_time, z_tip_max=float(ex["z_tip_max"]),
+               stop_kind=ex.get("stop_kind"), joint_in_bed=ex.get("joint_in_bed"),
+               tip_rest_time=None, tip_held_to_end=None, residual_energy=None,
+               held_from=None, work=None, initial_energy=None, final_energy=None,
+               balance_error=None, runtime=runtime)
+    if case["method"] != "events":
+        return out
+    if chain.n == 1:
+        # the single pendulum: its one phase ends when the pendulum stops, held by the bed
+        out.update(tip_rest_time=out["stopping_time"], tip_held_to_end=r.status == 0,
+                   residual_energy=0.0 if r.status == 0 else None,
+                   held_from=out["stopping_time"])
+    else:
+        out.update(tip_rest_time=ex["tip_rest_time"], tip_held_to_end=ex["tip_held_to_end"],
+                   residual_energy=ex["residual_energy"], held_from=_held_from(r.phases))
+    audit = audit_chain(r, q0, chain, n_per_phase=case.get("n_per_phase", 401))
+    out.update(work={k: float(audit.work[k][-1]) for k in TERMS},
+               initial_energy=float(audit.mechanical[0]),
+               final_energy=float(audit.mechanical[-1]),
+               balance_error=audit.balance_error)
+    return out
+
+
+def _warm_up():
+    """One short run of each engine, so that forked workers inherit compiled kernels."""
+    c = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
+    simulate_chain((75.0, 45.0, 30.0), (-3.0,) * 3, c, t_max=0.01)
+
+
+def run_cases(cases, jobs: int = 2) -> list:
+    """:func:`run_case` on every case, on ``jobs`` worker processes (in order)."""
+    cases = list(cases)
+    jobs = check_count("jobs", jobs, 1, max(1, os.cpu_count() or 1))
+    if jobs == 1 or len(cases) < 2:
+        return [run_case(c) for c in cases]
+    _warm_up()
+    # fork: the workers inherit the parent's compiled kernels; the costly cases (the longer
+    # chains held until t_max) go first so that the two workers finish together
+    order = sorted(range(len(cases)), key=lambda i: (-cases[i]["n"], cases[i]["family"]))
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork")) as pool:
+        done = list(pool.map(run_case, [cases[i] for i in order], chunksize=1))
+    out = [None] * len(cases)
+    for i, summary in zip(order, done, strict=True):
+        out[i] = summary
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the chapter's papermill parameters
+
+#: name -> what it is (the chapter's parameters cell defines each).
+NOTEBOOK_PARAMETERS = {
+    "n_links": f"list of link counts, each an integer in [1, {MAX_LINKS}]",
+    "total_mass": "total mass of the chain (kg)",
+    "total_length": "total length of the chain (m)",
+    "q0_deg": "impact angles spread over the links (deg), at least two, each in (0, 90)",
+    "impact_velocities": f"tip speeds at impact (m/s), each in (0, {MAX_TIP_SPEED:g}]",
+    "method": f"one of {ALL_METHODS}",
+    "t_max": "time limit (s), in (0, 100]",
+}
+
+
+def _number_list(name, value, lowest=1, highest=1000):
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        raise ParameterError(f"{name} must be a list (got {value!r})")
+    if not lowest <= len(value) <= highest:
+        raise ParameterError(f"{name} must hold {lowest} to {highest} values (got "
+                             f"{len(value)})")
+    return list(value)
+
+
+def check_parameters(values: dict) -> dict:
+    """Validate the chapter's papermill parameters (:data:`NOTEBOOK_PARAMETERS`).
+
+    Returns them normalised; raises :class:`~granlib.params.ParameterError` with one line
+    naming the first bad parameter and its range.  Every case of the chapter is then checked
+    by the library itself (:func:`granlib.chain.check_arguments`), so what the chapter accepts
+    the library runs.
+    """
+    unknown = sorted(set(values) - set(NOTEBOOK_PARAMETERS))
+    if unknown:
+        raise ParameterError(f"unknown parameter {unknown[0]!r}; the chapter takes "
+                             f"{', '.join(NOTEBOOK_PARAMETERS)}")
+    missing = [k for k in NOTEBOOK_PARAMETERS if k not in values]
+    if missing:
+        raise ParameterError(f"parameter {missing[0]!r} is missing")
+    n_links = _number_list("n_links", values["n_links"], 1, MAX_LINKS)
+    n_links = [check_count(f"n_links[{i}]", v, 1, MAX_LINKS) for i, v in enumerate(n_links)]
+    if len(set(n_links)) != len(n_links):
+        raise ParameterError(f"n_links must not repeat a link count (got {n_links!r})")
+    n_links = sorted(n_links)
+    out = {"n_links": n_links}
+    for name, key, unit in (("total_mass", "m", "kg"), ("total_length", "L", "m")):
+        lower, upper = PHYSICAL_RANGE[key]
+        # every link of every chain must be a valid link: n * lower <= total <= upper
+        low, high = lower * max(n_links), upper
+        v = check_number(name, values[name])
+        if not low <= v <= high:
+            raise ParameterError(f"{name} must be in [{low:g}, {high:g}] {unit} for "
+                                 f"{max(n_links)} links (got {v!r})")
+        out[name] = v
+    q0 = _number_list("q0_deg", values["q0_deg"], 2, 100)
+    out["q0_deg"] = [check_angle_deg(f"q0_deg[{i}]", v) for i, v in enumerate(q0)]
+    speeds = _number_list("impact_velocities", values["impact_velocities"], 1, 100)
+    out["impact_velocities"] = [check_positive(f"impact_velocities[{i}]", v, MAX_TIP_SPEED)
+                                for i, v in enumerate(speeds)]
+    method = values["method"]
+    if method not in ALL_METHODS:
+        raise ParameterError(f"method must be one of {ALL_METHODS} (got {method!r})")
+    if method not in chain_mod.ONE_LINK_METHODS and 1 in n_links:
+        raise ParameterError(f"method must be one of {chain_mod.ONE_LINK_METHODS} when n_links "
+                             f"holds 1 (the single pendulum's methods; got {method!r})")
+    out["method"] = method
+    out["t_max"] = check_positive("t_max", values["t_max"], 100.0)
+    for case in study_cases(out):
+        chain, q0_n = study_chain(case["family"], case["n"], out["total_mass"],
+                                  out["total_length"], out["q0_deg"])
+        chain_mod.check_arguments(q0_n, rigid_impact_rates(chain, q0_n, case["tip_speed"]),
+                                  chain, method, 1e-6, out["t_max"], 2e-3)
+    return out
+
+
+def study_cases(params: dict) -> list:
+    """The chapter's cases: both families, every n (the split upper link from n = 2) and
+    every tip speed."""
+    common = {k: params[k] for k in ("total_mass", "total_length", "q0_deg", "method",
+                                     "t_max")}
+    return [dict(common, family=f, n=n, tip_speed=v) for f in FAMILIES
+            for n in params["n_links"] if f == "equal" or n >= 2
+            for v in params["impact_velocities"]]
