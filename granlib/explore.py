@@ -5,8 +5,8 @@ The chapter runs in the static HTML, offline.  Everything it shows comes from he
 * :func:`single_grid` and :func:`double_grid` run granlib's exact ``events`` method on grids of
   impact cases (a process pool over ``jobs`` workers) and keep the stopping time, how the run
   ended and, for the double pendulum, the regime timeline and the four curves sampled at
-  ``samples`` evenly spaced instants (stored to 16 bits of each curve's range,
-  :func:`quantize`);
+  ``samples`` evenly spaced instants (stored to 16 bits of each curve's range and compressed,
+  :func:`pack_curves`);
 * :func:`single_model_js` writes the single pendulum's equations into JavaScript with sympy's
   JavaScript printer: the kinematics and Eq. (5) from :func:`granlib.derivation.derive_single`
   (the expressions :mod:`granlib.codegen` turns into ``granlib/_generated.py``) and the force
@@ -23,6 +23,7 @@ Nothing here draws or integrates anything itself; the numbers are granlib's.
 from __future__ import annotations
 
 import base64
+import gzip
 import json
 import math
 import multiprocessing as mp
@@ -43,9 +44,10 @@ from .single import simulate_single
 from .single import validate_impact as validate_single_impact
 
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
-           "single_model_js", "page_html", "section_html", "paper_cases", "SECTIONS", "check_axis", "axis_values", "STOP_KINDS",
-           "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX", "NOTEBOOK_PARAMETERS",
-           "check_parameters", "finite_or_none"]
+           "pack_curves", "unpack_curves",
+           "single_model_js", "page_html", "section_html", "paper_cases", "SECTIONS",
+           "check_axis", "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
+           "NOTEBOOK_PARAMETERS", "check_parameters", "finite_or_none"]
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
@@ -121,8 +123,8 @@ def check_parameters(values: dict) -> dict:
         v = values[name]
         if kind == "axis":
             count_name = name.replace("_range", "_count")
-            start, stop, _ = check_axis(name, v, values.get(count_name, 2), 10**6, low, high,
-                                        unit)
+            start, stop, _ = check_axis(name, v, values.get(count_name, 2),
+                                        NOTEBOOK_PARAMETERS[count_name][1][1], low, high, unit)
             out[name] = [start, stop]
         elif kind == "angle":
             v = check_number(name, v)
@@ -253,6 +255,46 @@ def dequantize(low: float, high: float, data: str) -> np.ndarray:
     return low + codes / 65535.0 * (high - low)
 
 
+def pack_curves(curves) -> str:
+    """Curves of many cases as one compressed block (base64 of gzip).
+
+    ``curves`` is a sequence of arrays of shape (k, samples), one per case.  Each row is stored
+    to 16 bits of its range (:func:`quantize`) as second differences of its codes (modulo
+    2^16: small numbers for a smooth curve), their low bytes then their high bytes, which gzip
+    packs tightly.  The block holds every row's low and high end (float64), then the low and the
+    high bytes, little-endian.  :func:`unpack_curves` (and the page, with the browser's own
+    ``DecompressionStream``) reverses it.
+    """
+    rows = [np.asarray(row, dtype=float) for c in curves for row in np.asarray(c, dtype=float)]
+    if not rows:
+        return base64.b64encode(gzip.compress(b"", mtime=0)).decode("ascii")
+    rows = np.array(rows)
+    lows, highs = rows.min(axis=1), rows.max(axis=1)
+    span = np.where(highs > lows, highs - lows, 1.0)
+    codes = np.rint((rows - lows[:, None]) / span[:, None] * 65535.0).astype(np.int64)
+    second = np.diff(np.diff(codes, axis=1, prepend=0), axis=1, prepend=0) % 65536
+    planes = second.astype("<u2").view(np.uint8).reshape(-1, 2).T
+    body = (lows.astype("<f8").tobytes() + highs.astype("<f8").tobytes()
+            + planes[0].tobytes() + planes[1].tobytes())
+    return base64.b64encode(gzip.compress(body, compresslevel=9, mtime=0)).decode("ascii")
+
+
+def unpack_curves(block: str, cases: int, rows: int, samples: int) -> np.ndarray:
+    """Inverse of :func:`pack_curves`: an array (cases, rows, samples), each value within
+    ``(high - low) / 131070`` of the one packed."""
+    body = gzip.decompress(base64.b64decode(block))
+    n = cases * rows
+    lows = np.frombuffer(body[: 8 * n], dtype="<f8")
+    highs = np.frombuffer(body[8 * n: 16 * n], dtype="<f8")
+    size = n * samples
+    low_bytes = np.frombuffer(body[16 * n: 16 * n + size], dtype=np.uint8).astype(np.int64)
+    high_bytes = np.frombuffer(body[16 * n + size:], dtype=np.uint8).astype(np.int64)
+    second = (low_bytes | high_bytes << 8).reshape(n, samples)
+    codes = np.cumsum(np.cumsum(second, axis=1) % 65536, axis=1) % 65536
+    values = lows[:, None] + codes / 65535.0 * (highs - lows)[:, None]
+    return values.reshape(cases, rows, samples)
+
+
 def double_grid(dq10_values, dq20_values, q10_deg: float = 75.0, q20_deg: float = 45.0,
                 samples: int = 120, jobs: int = 2) -> dict:
     """The double pendulum's exact solutions on the grid ``dq10_values x dq20_values``.
@@ -273,12 +315,13 @@ def double_grid(dq10_values, dq20_values, q10_deg: float = 75.0, q20_deg: float 
     Returns
     -------
     dict
-        ``dq10``, ``dq20`` (axes), ``q10``, ``q20``, ``L1``, ``L2`` (m), ``samples``; per cell (row i = dq20,
-        column j = dq10, as a heat map draws them): ``t_stop`` (s or None), ``stop`` (code of
-        :data:`STOP_KINDS`), ``phases`` (list of ``[end time (s), regime code]``) and
-        ``curves`` (``[[low, high, data] x 4]`` for q1, q2 (degrees), q1', q2' (rad/s), see
-        :func:`quantize`), all from :func:`granlib.double.simulate_double` (method
-        ``events``).
+        ``dq10``, ``dq20`` (axes), ``q10``, ``q20``, ``L1``, ``L2`` (m), ``samples``; per
+        cell (row i = dq20, column j = dq10, as a heat map draws them): ``t_stop`` (s or
+        None), ``stop`` (code of :data:`STOP_KINDS`), ``phases`` (list of ``[end time (s),
+        regime code]``), ``no_impact`` (bool) and ``curve`` (the cell's index in
+        ``curves``, or None); ``curves``, the curves q1, q2 (degrees), q1', q2' (rad/s) of
+        every cell with an impact, in one block (:func:`pack_curves`).  All from
+        :func:`granlib.double.simulate_double` (method ``events``).
     """
     q10_deg, q20_deg = (check_number(n, v) for n, v in (("q10", q10_deg), ("q20", q20_deg)))
     samples = check_count("samples", samples, 2, MAX_SAMPLES)
@@ -289,16 +332,23 @@ def double_grid(dq10_values, dq20_values, q10_deg: float = 75.0, q20_deg: float 
     n = len(dq10_values)
     model = DoublePendulum()
     grid = {"dq10": dq10_values, "dq20": dq20_values, "q10": q10_deg, "q20": q20_deg,
-            "L1": model.L1, "L2": model.L2, "samples": samples, "t_stop": [], "stop": [], "phases": [], "curves": [],
-            "no_impact": []}
+            "L1": model.L1, "L2": model.L2, "samples": samples, "t_stop": [], "stop": [],
+            "phases": [], "curve": [], "no_impact": []}
+    packed = []
     for i in range(len(dq20_values)):
         rows = [out[i * n + j] for j in range(n)]
         grid["t_stop"].append([r[0] for r in rows])
         grid["stop"].append([r[1] for r in rows])
         grid["phases"].append([r[2] for r in rows])
-        grid["curves"].append([None if r[3] is None else [list(quantize(c)) for c in r[3]]
-                               for r in rows])
         grid["no_impact"].append([r[4] is not None for r in rows])
+        indices = []
+        for r in rows:
+            indices.append(None if r[3] is None else len(packed))
+            if r[3] is not None:
+                packed.append(r[3])
+        grid["curve"].append(indices)
+    grid["curves"] = pack_curves(packed)
+    grid["curve_count"] = len(packed)
     return grid
 
 

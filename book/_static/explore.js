@@ -294,8 +294,8 @@
     const qMin = grid.q0[0], qMax = grid.q0[grid.q0.length - 1];
     const rMin = grid.dq0[0], rMax = grid.dq0[grid.dq0.length - 1];
     const start = paper.length ? paper[paper.length > 1 ? 1 : 0] : {q0: qMin, dq0: rMin};
-    const cq0 = control("single-q0", "impact angle q0", qMin, qMax, 0.1, start.q0, "°");
-    const cdq0 = control("single-dq0", "impact rate q̇0", rMin, rMax, 0.01, start.dq0, "rad/s");
+    const cq0 = control("single-q0", "impact angle q₀", qMin, qMax, 0.1, start.q0, "°");
+    const cdq0 = control("single-dq0", "impact rate q̇₀", rMin, rMax, 0.01, start.dq0, "rad/s");
     const ct = control("single-time", "time t", 0, 1, 0.001, 0, "s", v => (+v).toFixed(4));
     const readout = el("div", {class: "explore-readout", id: "single-readout"});
     const figQ = el("div", {class: "explore-plot", id: "single-q"});
@@ -305,14 +305,14 @@
       el("div", {class: "explore-controls"}, [cq0.row, cdq0.row]), readout,
       el("div", {class: "explore-figures"}, [figQ, figDq]),
       el("p", {class: "explore-hint", text: "Blue: this case, simulated in the page. Dotted " +
-        "grey: the paper's cases, q0 = " + paper.map(c => num(c.q0)).filter((v, i, a) =>
-        a.indexOf(v) === i).join(", ") + "° with q̇0 = " + paper.map(c => num(c.dq0)).join(", ") +
+        "grey: the paper's cases, q₀ = " + paper.map(c => num(c.q0)).filter((v, i, a) =>
+        a.indexOf(v) === i).join(", ") + "° with q̇₀ = " + paper.map(c => num(c.dq0)).join(", ") +
         " rad/s (granlib's exact solution, computed by the build). The dotted green line " +
         "marks the time of the drawing."}),
       el("div", {class: "explore-controls"}, [ct.row, playButton(ct, "single-play")]), figDraw);
 
     const faint = paper.map(c => ({t: c.t, q: c.q, dq: c.dq,
-                                   name: `paper's case q̇0 = ${num(c.dq0)} rad/s`}));
+                                   name: `paper's case q̇₀ = ${num(c.dq0)} rad/s`}));
     let run = null;
     const state = {run: null};
 
@@ -364,8 +364,8 @@
             : `; difference ${diff.toExponential(1)} s.`))]));
       } else {
         lines.push(el("p", {id: "single-grid-line"}, [document.createTextNode(
-          `Between the build's grid points; the nearest, q0 = ${num(grid.q0[i])}°, ` +
-          `q̇0 = ${num(grid.dq0[j])} rad/s, stops at ` +
+          `Between the build's grid points; the nearest, q₀ = ${num(grid.q0[i])}°, ` +
+          `q̇₀ = ${num(grid.dq0[j])} rad/s, stops at ` +
           (exact === null ? "no time" : exact.toFixed(6) + " s") +
           ` (granlib's exact solution, ${STOP_WORDS[exactStop]}).`)]));
       }
@@ -389,26 +389,41 @@
 
   // ---- the double pendulum: the build's grid ----------------------------------------
 
-  function decode(entry) {
-    const [low, high, b64] = entry;
-    const bytes = atob(b64);
-    const view = new DataView(new ArrayBuffer(bytes.length));
-    for (let i = 0; i < bytes.length; i++) view.setUint8(i, bytes.charCodeAt(i));
-    const out = new Array(bytes.length / 2);
-    for (let i = 0; i < out.length; i++) {
-      out[i] = low + view.getUint16(2 * i, true) / 65535 * (high - low);
-    }
-    return out;
+  /** The double pendulum's curves (granlib.explore.pack_curves): base64 of gzip, inflated
+   * by the browser's own DecompressionStream.  Returns cell index -> [q1, q2, q1', q2']. */
+  async function unpackCurves(block, cases, samples) {
+    const bytes = Uint8Array.from(atob(block), c => c.charCodeAt(0));
+    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+    const body = new DataView(await new Response(stream).arrayBuffer());
+    const n = cases * 4, size = n * samples;
+    return function (index) {
+      const out = [];
+      for (let r = 0; r < 4; r++) {
+        const row = index * 4 + r;
+        const low = body.getFloat64(8 * row, true), high = body.getFloat64(8 * (n + row), true);
+        const values = new Array(samples);
+        let rate = 0, code = 0;
+        for (let k = 0; k < samples; k++) {
+          const at = 16 * n + row * samples + k;
+          const second = body.getUint8(at) | (body.getUint8(at + size) << 8);
+          rate = (rate + second) & 0xFFFF;
+          code = (code + rate) & 0xFFFF;
+          values[k] = low + code / 65535 * (high - low);
+        }
+        out.push(values);
+      }
+      return out;
+    };
   }
 
-  function buildDouble(box, mapBox, data) {
+  function buildDouble(box, mapBox, data, curvesOf) {
     const g = data.double;
     const n1 = g.dq10.length, n2 = g.dq20.length;
     const start = data.paper_double.length ? data.paper_double[0] : [g.dq10[0], g.dq20[0]];
     const i0 = nearestIndex(g.dq20, start[1]), j0 = nearestIndex(g.dq10, start[0]);
-    const c1 = control("double-dq10", "impact rate q̇10", g.dq10[0], g.dq10[n1 - 1],
+    const c1 = control("double-dq10", "impact rate q̇₁₀", g.dq10[0], g.dq10[n1 - 1],
                        g.dq10[1] - g.dq10[0], g.dq10[j0], "rad/s");
-    const c2 = control("double-dq20", "impact rate q̇20", g.dq20[0], g.dq20[n2 - 1],
+    const c2 = control("double-dq20", "impact rate q̇₂₀", g.dq20[0], g.dq20[n2 - 1],
                        g.dq20[1] - g.dq20[0], g.dq20[i0], "rad/s");
     const state = {i: i0, j: j0, curves: null, t: null};
     const tOf = k => state.t ? state.t[Math.round(k)] : 0;
@@ -463,20 +478,20 @@
                                  el("span", {id: "double-stop-kind",
                                              text: g.no_impact[i][j] ? "no impact"
                                                : STOP_WORDS[stop]})]),
-                    el("p", {id: "double-case", text: `Case q̇10 = ${num(a)} rad/s, q̇20 = ${num(b)} rad/s ` +
-                      `(q10 = ${num(g.q10)}°, q20 = ${num(g.q20)}°), a point of the build's grid.`})];
+                    el("p", {id: "double-case", text: `Case q̇₁₀ = ${num(a)} rad/s, q̇₂₀ = ${num(b)} rad/s ` +
+                      `(q₁₀ = ${num(g.q10)}°, q₂₀ = ${num(g.q20)}°), a point of the build's grid.`})];
       readout.replaceChildren(...text);
       if (g.no_impact[i][j]) {
         state.curves = null;
         timeline.replaceChildren(el("span", {class: "explore-none",
           text: "These rates move the tip away from the bed: no impact."}));
-        Plotly.react(figQ, [], layout("q1(t), q2(t)", "t (s)", "angle (°)"), CONFIG);
-        Plotly.react(figDq, [], layout("q̇1(t), q̇2(t)", "t (s)", "rate (rad/s)"), CONFIG);
+        Plotly.react(figQ, [], layout("q₁(t), q₂(t)", "t (s)", "angle (°)"), CONFIG);
+        Plotly.react(figDq, [], layout("q̇₁(t), q̇₂(t)", "t (s)", "rate (rad/s)"), CONFIG);
         Plotly.react(figDraw, [], drawingLayout("no impact", L1 + L2, surface), CONFIG);
         markMap();
         return;
       }
-      const curves = g.curves[i][j].map(decode);
+      const curves = curvesOf(g.curve[i][j]);
       const end = g.phases[i][j][g.phases[i][j].length - 1][0];
       state.curves = curves;
       state.t = curves[0].map((_, k) => end * k / (g.samples - 1));
@@ -493,10 +508,10 @@
       }));
       const series = (k, name, colour) => ({x: state.t, y: curves[k], mode: "lines", name: name,
                                             line: {color: colour, width: 2.2}});
-      Plotly.react(figQ, [series(0, "q1", BLUE), series(1, "q2", RED)],
-                   layout("q1(t), q2(t)", "t (s)", "angle (°)"), CONFIG);
-      Plotly.react(figDq, [series(2, "q̇1", BLUE), series(3, "q̇2", RED)],
-                   layout("q̇1(t), q̇2(t)", "t (s)", "rate (rad/s)"), CONFIG);
+      Plotly.react(figQ, [series(0, "q₁", BLUE), series(1, "q₂", RED)],
+                   layout("q₁(t), q₂(t)", "t (s)", "angle (°)"), CONFIG);
+      Plotly.react(figDq, [series(2, "q̇₁", BLUE), series(3, "q̇₂", RED)],
+                   layout("q̇₁(t), q̇₂(t)", "t (s)", "rate (rad/s)"), CONFIG);
       drawChain();
       markMap();
     }
@@ -505,14 +520,14 @@
       const [a, b] = selected();
       Plotly.restyle(figMap, {x: [[a]], y: [[b]]}, [1]);
       const t = g.t_stop[state.i][state.j];
-      hint.textContent = `Shown in the double pendulum's figures: q̇10 = ${num(a)}, ` +
-        `q̇20 = ${num(b)} rad/s (stopping time ${t === null ? "none" : t.toFixed(6) + " s"}). ` +
+      hint.textContent = `Shown in the double pendulum's figures: q̇₁₀ = ${num(a)}, ` +
+        `q̇₂₀ = ${num(b)} rad/s (stopping time ${t === null ? "none" : t.toFixed(6) + " s"}). ` +
         "Click a cell to load another case.";
     }
 
     // the map
     const hover = g.t_stop.map((row, i) => row.map((t, j) => {
-      const head = `q̇10 = ${num(g.dq10[j])}, q̇20 = ${num(g.dq20[i])} rad/s<br>`;
+      const head = `q̇₁₀ = ${num(g.dq10[j])}, q̇₂₀ = ${num(g.dq20[i])} rad/s<br>`;
       if (g.no_impact[i][j]) return head + "no impact";
       return head + (t === null ? STOP_WORDS[g.stop[i][j]] : `${t.toFixed(6)} s, ${STOP_WORDS[g.stop[i][j]]}`);
     }));
@@ -523,7 +538,7 @@
       {type: "scatter", mode: "markers", x: [g.dq10[j0]], y: [g.dq20[i0]], hoverinfo: "skip",
        marker: {symbol: "square-open", size: 14, color: "white", line: {width: 2}},
        showlegend: false}],
-      layout("stopping time over (q̇10, q̇20)", "q̇10 (rad/s)", "q̇20 (rad/s)",
+      layout("stopping time over (q̇₁₀, q̇₂₀)", "q̇₁₀ (rad/s)", "q̇₂₀ (rad/s)",
              {height: 360, showlegend: false, margin: {l: 56, r: 8, t: 34, b: 44}}), CONFIG)
       .then(() => {
         figMap.on("plotly_click", ev => {
@@ -540,7 +555,7 @@
     return state;
   }
 
-  function start() {
+  async function start() {
     const dataNode = document.getElementById("granlib-explore-data");
     const single = document.getElementById("explore-single");
     const double = document.getElementById("explore-double");
@@ -548,9 +563,16 @@
     if (!dataNode || !window.Plotly) return;
     const data = JSON.parse(dataNode.textContent);
     api.data = data;
-    if (single) api.single = buildSingle(single, data);
-    if (double && map) api.double = buildDouble(double, map, data);
-    document.querySelectorAll(".granlib-explore").forEach(e => { e.dataset.status = "ready"; });
+    if (single) {
+      api.single = buildSingle(single, data);
+      single.dataset.status = "ready";
+    }
+    if (double && map) {
+      const g = data.double;
+      const curvesOf = await unpackCurves(g.curves, g.curve_count, g.samples);
+      api.double = buildDouble(double, map, data, curvesOf);
+      double.dataset.status = map.dataset.status = "ready";
+    }
   }
 
   if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
