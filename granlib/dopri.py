@@ -100,7 +100,8 @@ STATUS_MESSAGES = {
         "or no convergence of the root finder).",
 }
 
-_NOPYTHON = dict(cache=True, nogil=True)
+# error_model "numpy": a division by zero gives inf or nan as in scipy (numba would raise)
+_NOPYTHON = dict(cache=True, nogil=True, error_model="numpy")
 
 
 class CompiledFunction:
@@ -108,9 +109,11 @@ class CompiledFunction:
     :func:`integrate`.
 
     numba converts a dispatcher passed where a first-class function is expected by looking
-    up its compiled addresses, about 40 us per argument and call; this wrapper looks the
-    address up once.  Calls then go through numba's C wrapper of the function (a few ns
-    each).  Get one with :func:`compiled` (which memoises).
+    up its compiled addresses at every call, about 40 us per argument; this holder looks them
+    up once.  The compiled code calls the function through its native entry point, so an
+    exception it raises (a ``ZeroDivisionError`` under numba's default error model)
+    propagates out of :func:`integrate` as it would out of solve_ivp.  Get one with
+    :func:`compiled` (which memoises).
 
     Parameters
     ----------
@@ -118,7 +121,7 @@ class CompiledFunction:
         The function; it is compiled for :data:`FUNC_SIG` here if it is not yet.
     """
 
-    __slots__ = ("dispatcher", "_address")
+    __slots__ = ("dispatcher", "_address", "_jit_address")
 
     def __init__(self, dispatcher):
         if not isinstance(dispatcher, numba.core.registry.CPUDispatcher):
@@ -126,6 +129,7 @@ class CompiledFunction:
                             f"{dispatcher!r}")
         self.dispatcher = dispatcher
         self._address = _function_type._get_wrapper_address(dispatcher, FUNC_SIG)
+        self._jit_address = _numba_jit_address(dispatcher, FUNC_SIG)
 
     def __wrapper_address__(self):
         return self._address
@@ -139,20 +143,35 @@ def _typeof_compiled(val, c):
     return _FUNC
 
 
-_COMPILED = {}
+# numba unboxes a first-class function argument by calling, by name, this module-level
+# function of numba.experimental.function_type for its native entry point; it knows only
+# dispatchers and would give a CompiledFunction none (calls would then go through the C
+# wrapper, which prints and swallows exceptions).  Extend it to CompiledFunction.
+_numba_jit_address = _function_type._get_jit_address
+
+
+def _jit_address(func, sig):
+    if type(func) is CompiledFunction:
+        return func._jit_address
+    return _numba_jit_address(func, sig)
+
+
+_function_type._get_jit_address = _jit_address
+
+
+_COMPILED = {}  # id(dispatcher) -> CompiledFunction (which keeps the dispatcher alive)
 
 
 def compiled(func):
     """The :class:`CompiledFunction` of a numba function (memoised per function)."""
-    if isinstance(func, CompiledFunction):
+    if type(func) is CompiledFunction:
         return func
-    try:
-        return _COMPILED[func]
-    except KeyError:
-        result = _COMPILED[func] = CompiledFunction(func)
-        return result
-    except TypeError:  # unhashable: not a dispatcher
-        return CompiledFunction(func)
+    # by id: hashing a dispatcher costs ~10 us; the entry holds the dispatcher, so the id
+    # cannot be reused while it is in the table
+    result = _COMPILED.get(id(func))
+    if result is None or result.dispatcher is not func:
+        result = _COMPILED[id(func)] = CompiledFunction(func)
+    return result
 
 
 @numba.njit(FUNC_SIG, **_NOPYTHON)
@@ -794,6 +813,10 @@ class DopriResult:
 
 
 def _tolerance(value, name, n):
+    if type(value) is float or type(value) is int:
+        if not math.isfinite(value):
+            raise ValueError(f"`{name}` must be finite, got {value!r}.")
+        return np.full(n, float(value))
     arr = np.asarray(value, dtype=float)
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (n,)):
         raise ValueError(f"`{name}` has wrong shape: expected a scalar or shape ({n},).")
@@ -859,14 +882,14 @@ def solve(rhs, t_span, y0, args=None, events=None, directions=None, terminal=Non
     y0 = np.array(y0, dtype=np.float64)
     if y0.ndim != 1 or y0.size == 0:
         raise ValueError(f"`y0` must be a non-empty 1-D array, got shape {y0.shape}.")
-    if not np.all(np.isfinite(y0)):
+    if not math.isfinite(y0.sum()) and not np.all(np.isfinite(y0)):
         raise ValueError(f"`y0` must be finite, got {y0!r}.")
     n = y0.size
     rtol = _tolerance(rtol, "rtol", n)
     atol = _tolerance(atol, "atol", n)
-    if np.any(atol < 0):
+    if atol.min() < 0:
         raise ValueError("`atol` must be non-negative.")
-    if np.any(rtol < 100 * EPS):
+    if rtol.min() < 100 * EPS:
         warnings.warn(f"At least one element of `rtol` is too small. Setting "
                       f"`rtol = np.maximum(rtol, {100 * EPS})`.", stacklevel=2)
         rtol = np.maximum(rtol, 100 * EPS)
@@ -908,7 +931,13 @@ def solve(rhs, t_span, y0, args=None, events=None, directions=None, terminal=Non
         compiled(rhs), compiled(events), t0, t_end, y0, args, rtol, atol, max_step,
         first_step, directions, terminal_arr, max_nfev)
     k = directions.size
-    t_events = [ev_t[ev_which == e] for e in range(k)]
-    y_events = [ev_y[ev_which == e] for e in range(k)]
+    if ev_which.size == 0:
+        t_events = [ev_t] * k
+        y_events = [ev_y] * k
+    else:
+        order = np.argsort(ev_which, kind="stable")
+        bounds = np.cumsum(np.bincount(ev_which, minlength=k))[:-1]
+        t_events = np.split(ev_t[order], bounds)
+        y_events = np.split(ev_y[order], bounds)
     return DopriResult(ts, ys.T, DenseSolution(ts, ys, hs, F), t_events, y_events, nfev,
                        status)

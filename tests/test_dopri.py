@@ -483,6 +483,17 @@ def test_event_failures_are_a_status():
     assert 0.0 < got.t[-1] < 1.0
 
 
+@numba.njit
+def raising_rhs(t, y, a, out):
+    out[0] = 1.0 / (a[0] - a[0]) if t > 0.25 else -y[0]
+
+
+def test_an_exception_in_the_rhs_propagates():
+    # as out of solve_ivp (numba's default error model raises on a division by zero)
+    with pytest.raises(ZeroDivisionError):
+        dopri.solve(raising_rhs, (0.0, 1.0), [1.0], [0.5])
+
+
 def test_compiled_function_wrapper():
     wrapped = dopri.compiled(oscillator_rhs)
     assert dopri.compiled(oscillator_rhs) is wrapped
