@@ -85,7 +85,7 @@ notebooks: $(STAMP)
 # Browser test of the built book; a missing build or browser fails here, it does not skip.
 book-test: system-deps $(STAMP)
 	GRANLIB_BROWSER_TEST=1 $(NB_ENV) $(PY) -m pytest -q -m browser tests/test_book.py \
-		-p no:cacheprovider
+		tests/test_explore.py -p no:cacheprovider
 
 # The unit tests without the browser test (it needs the fresh build).
 unit-tests: $(STAMP)
