@@ -28,7 +28,7 @@ from .params import (
 __all__ = ["INPUTS", "COEFFICIENTS", "METHODS", "defaults", "run_case", "validate_case",
            "check_inputs", "summary_keys", "model_version", "is_fixed_step", "case_summary",
            "CHAIN_INPUTS", "CHAIN_LISTS", "CHAIN_MAX_LINKS", "chain_defaults", "resolve_chain",
-           "chain_cells", "chain_input_names", "chain_entry_names"]
+           "chain_cells", "chain_input_names", "chain_entry_names", "CHAIN_DEFAULTS_TEXT"]
 
 #: Coefficient inputs: name (also the record field) -> help.
 COEFFICIENTS = {
@@ -409,8 +409,8 @@ def resolve_chain(inputs: dict) -> dict:
     """A chain case's inputs made whole: ``n`` (int), the four lists (tuples of n numbers,
     entries applied, each in its range) and every scalar (defaults filled in).
 
-    Raises :class:`ParameterError` naming the first bad input: a list of the wrong length, an
-    entry of a link the chain does not have, a value out of its range.
+    Raises :class:`~granlib.params.ParameterError` naming the first bad input: a list of the
+    wrong length, an entry of a link the chain does not have, a value out of its range.
     """
     check_inputs("chain", inputs)
     for name in CHAIN_INPUTS:
