@@ -110,6 +110,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_double.py
 	$(PY) benchmarks/bench_sweep.py
 	$(PY) benchmarks/bench_chain.py
+	$(PY) benchmarks/bench_dopri.py
 
 clean:
 	rm -rf _build .pytest_cache

@@ -936,8 +936,10 @@ def solve(rhs, t_span, y0, args=None, events=None, directions=None, terminal=Non
         y_events = [ev_y] * k
     else:
         order = np.argsort(ev_which, kind="stable")
-        bounds = np.cumsum(np.bincount(ev_which, minlength=k))[:-1]
-        t_events = np.split(ev_t[order], bounds)
-        y_events = np.split(ev_y[order], bounds)
+        ends = np.cumsum(np.bincount(ev_which, minlength=k)).tolist()
+        starts = [0] + ends[:-1]
+        t_sorted, y_sorted = ev_t[order], ev_y[order]
+        t_events = [t_sorted[a:b] for a, b in zip(starts, ends, strict=True)]
+        y_events = [y_sorted[a:b] for a, b in zip(starts, ends, strict=True)]
     return DopriResult(ts, ys.T, DenseSolution(ts, ys, hs, F), t_events, y_events, nfev,
                        status)
