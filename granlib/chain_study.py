@@ -48,7 +48,7 @@ from .params import (
 
 __all__ = ["FAMILIES", "NOTEBOOK_PARAMETERS", "MAX_TIP_SPEED", "impact_shape", "study_chain",
            "joint_positions", "rigid_impact_rates", "force_along", "run_case", "run_cases",
-           "check_parameters", "outcome"]
+           "check_parameters", "outcome", "study_cases", "by_speed", "faster_sooner"]
 
 #: The two ways of cutting the chain (see the module's docstring).
 FAMILIES = ("equal", "split_upper")
@@ -165,9 +165,10 @@ def run_case(case: dict) -> dict:
     summary holds the case, the chain (``m``, ``L``, ``q0``, ``dq0``), the run's ``status``
     (and :func:`outcome`), ``end_time``, ``stopping_time``, ``z_tip_max`` (m), the stop's
     readings of :func:`granlib.chain.stop_summary` (``stop_kind``, ``tip_rest_time``,
-    ``tip_held_to_end``, ``residual_energy``) and ``held_from`` (the start of a hold that
-    lasts to the end), ``joint_in_bed``, and for an ``events`` run the energy audit
-    (``work`` per term, ``initial_energy``, ``final_energy``, ``balance_error``, J);
+    ``tip_held_to_end``, ``residual_energy``), ``first_hold_end`` (the end of the first hold,
+    s), ``held_from`` (the start of a hold that lasts to the end), ``joint_in_bed``, and for
+    an ``events`` run the energy audit (``work`` per term, ``impact_kinetic``,
+    ``initial_energy``, ``final_energy``, ``balance_error``, J);
     ``runtime`` (s) is the wall time of the simulation.
     """
     from .energy import TERMS, audit_chain
@@ -184,8 +185,8 @@ def run_case(case: dict) -> dict:
                stopping_time=r.stopping_time, z_tip_max=float(ex["z_tip_max"]),
                stop_kind=ex.get("stop_kind"), joint_in_bed=ex.get("joint_in_bed"),
                tip_rest_time=None, tip_held_to_end=None, residual_energy=None,
-               held_from=None, work=None, initial_energy=None, final_energy=None,
-               balance_error=None, runtime=runtime)
+               held_from=None, first_hold_end=None, work=None, impact_kinetic=None,
+               initial_energy=None, final_energy=None, balance_error=None, runtime=runtime)
     if case["method"] != "events":
         return out
     if chain.n == 1:
@@ -194,11 +195,13 @@ def run_case(case: dict) -> dict:
                    residual_energy=0.0 if r.status == 0 else None,
                    held_from=out["stopping_time"])
     else:
+        sticks = [ph for ph in r.phases if ph.regime == "stick"]
         out.update(tip_rest_time=ex["tip_rest_time"], tip_held_to_end=ex["tip_held_to_end"],
-                   residual_energy=ex["residual_energy"], held_from=_held_from(r.phases))
+                   residual_energy=ex["residual_energy"], held_from=_held_from(r.phases),
+                   first_hold_end=float(sticks[0].end) if sticks else None)
     audit = audit_chain(r, q0, chain, n_per_phase=case.get("n_per_phase", 401))
     out.update(work={k: float(audit.work[k][-1]) for k in TERMS},
-               initial_energy=float(audit.mechanical[0]),
+               impact_kinetic=float(audit.kinetic[0]), initial_energy=float(audit.mechanical[0]),
                final_energy=float(audit.mechanical[-1]),
                balance_error=audit.balance_error)
     return out
@@ -311,3 +314,20 @@ def study_cases(params: dict) -> list:
     return [dict(common, family=f, n=n, tip_speed=v) for f in FAMILIES
             for n in params["n_links"] if f == "equal" or n >= 2
             for v in params["impact_velocities"]]
+
+
+def by_speed(results, family: str, n: int, key: str) -> tuple:
+    """``(speeds, values)``: the tip speeds (m/s, ascending) of the ``family``'s n-link runs
+    among ``results`` and each run's ``key``, skipping runs where it is None."""
+    rows = sorted((r["tip_speed"], r[key]) for r in results
+                  if r["family"] == family and r["n"] == n and r[key] is not None)
+    return [v for v, _ in rows], [x for _, x in rows]
+
+
+def faster_sooner(results, family: str, n: int, key: str = "stopping_time"):
+    """Whether ``key`` (a time) strictly decreases as the tip speed grows, over the runs that
+    have one; None with fewer than two such runs."""
+    _, values = by_speed(results, family, n, key)
+    if len(values) < 2:
+        return None
+    return all(b < a for a, b in zip(values[:-1], values[1:], strict=True))
