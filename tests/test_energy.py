@@ -88,3 +88,58 @@ def test_audit_rejects_a_fixed_step_result():
         audit_single(r, 30.0)
     with pytest.raises(ParameterError, match="n_per_phase must be an integer"):
         audit_single(simulate_single(30.0, -1.0), 30.0, n_per_phase=1)
+
+
+# -- chains of n links (granlib.energy.audit_chain) ----------------------------------------------
+
+def test_chain_audit_of_two_links_is_the_double_pendulums():
+    from granlib.chain import Chain, simulate_chain
+    from granlib.double import simulate_double
+    from granlib.energy import audit_chain, audit_double
+
+    a = audit_chain(simulate_chain((75.0, 45.0), (-5.0, -5.0), Chain()), (75.0, 45.0), Chain())
+    b = audit_double(simulate_double(75.0, 45.0, -5.0, -5.0), 75.0, 45.0)
+    assert np.abs(a.kinetic - b.kinetic).max() < 1e-12
+    assert np.abs(a.potential - b.potential).max() < 1e-12
+    for k in TERMS:
+        assert a.work[k][-1] == pytest.approx(b.work[k][-1], abs=1e-12)
+
+
+@pytest.fixture(scope="module", params=[-6.0, -3.0, -1.0])
+def chain_audit(request):
+    from granlib.chain import Chain, simulate_chain
+    from granlib.energy import audit_chain
+
+    chain = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
+    v = request.param
+    r = simulate_chain((75.0, 45.0, 30.0), (v, v, v), chain, t_max=1.5)
+    return r, audit_chain(r, (75.0, 45.0, 30.0), chain)
+
+
+def test_chain_work_energy_balance_and_dissipation(chain_audit):
+    r, a = chain_audit
+    assert a.balance_error < 1e-7
+    scale = max(abs(a.power[k]).max() for k in TERMS)
+    for k in TERMS:
+        assert a.power[k].max() <= 1e-12 * scale
+        assert a.work[k][-1] < 0
+    # the sand holding the tip (regime "stick") takes no work: the mechanical energy is kept
+    for ph in r.phases:
+        if ph.regime == "stick":
+            inside = (a.t >= ph.start) & (a.t <= ph.end)
+            assert np.ptp(a.mechanical[inside]) < 1e-8
+
+
+def test_chain_audit_of_one_link_is_the_single_pendulums():
+    from granlib.chain import Chain, simulate_chain
+    from granlib.energy import audit_chain
+
+    chain = Chain(m=(1.0,), L=(0.8,))
+    a = audit_chain(simulate_chain((30.0,), (-3.0,), chain), (30.0,), chain)
+    model = SinglePendulum(m=1.0, L=0.8)
+    b = audit_single(simulate_single(30.0, -3.0, model=model), 30.0, model)
+    assert np.array_equal(a.mechanical, b.mechanical)
+    from granlib.params import ParameterError
+
+    with pytest.raises(ParameterError, match="q0_deg must hold one angle per link: 1"):
+        audit_chain(simulate_chain((30.0,), (-3.0,), chain), (30.0, 20.0), chain)
