@@ -19,6 +19,7 @@ parts:
       - file: notebooks/sensitivity
       - file: notebooks/animation
       - file: notebooks/explore
+      - file: notebooks/chains
       - file: notebooks/conclusion
   - caption: Using the book
     chapters:

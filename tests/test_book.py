@@ -97,6 +97,7 @@ EXPECTED_TABLES = {
     "notebooks/sensitivity": 1,  # elasticities of the stopping time
     "notebooks/animation": 0,
     "notebooks/explore": 0,  # interactive figures only
+    "notebooks/chains": 4,  # the chains; equal links; the striking link kept; energy per term
     "notebooks/conclusion": 1,  # the answer, case by case
     "book/rerun": 2,  # parameters of the two model chapters
     "book/references": 0,
