@@ -182,6 +182,8 @@ def flag(name: str) -> str:
 
 
 def defaults(kind: str) -> dict:
+    """The default of every input of the ``kind`` pendulum (``"single"`` or ``"double"``): the
+    paper's values, by input name (SI units, angles in degrees)."""
     return {n: d for n, (d, _) in INPUTS[kind].items()}
 
 

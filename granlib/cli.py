@@ -196,6 +196,8 @@ def _add_chain_flags(parser, as_axes):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m granlib``: the commands ``single``, ``double``, ``chain``,
+    ``reproduce`` and ``sweep`` with a flag for every input (``--help`` lists them)."""
     parser = _Parser(prog="python -m granlib",
                      description="A kinematic chain plunging into granular matter.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -438,6 +440,11 @@ def _join_negative_values(argv):
 
 
 def main(argv=None) -> int:
+    """Run the command line on ``argv`` (default: ``sys.argv[1:]``) and return its exit code.
+
+    0 success, 1 a failed computation, 2 invalid input (one line on stderr naming the
+    parameter and its range), 130 / 143 interrupted by SIGINT / SIGTERM.
+    """
     previous = _install_signal_handlers()
     try:
         return _main(argv)

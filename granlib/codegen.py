@@ -68,6 +68,9 @@ def _function_source(name, args, outputs, doc):
 
 
 def single_sources():
+    """The Python sources (a list of str, one per function) of the single pendulum's
+    generated kinematics, dynamics (Eq. 5) and energy, from
+    :func:`granlib.derivation.derive_single`."""
     d = derive_single()
     s = d.symbols
     q = d.q
@@ -92,6 +95,9 @@ def single_sources():
 
 
 def double_sources():
+    """The Python sources (a list of str, one per function) of the double pendulum's
+    generated kinematics, dynamics (Eq. 6-7), velocity Jacobian of E and energy, from
+    :func:`granlib.derivation.derive_double`."""
     d = derive_double()
     s = d.symbols
     q1, q2 = d.q1, d.q2
@@ -250,6 +256,7 @@ def generate_chain() -> str:
 
 
 def main(argv=None) -> int:
+    """Write ``granlib/_generated.py`` and ``granlib/_generated_chain.py`` (``make codegen``)."""
     for target, text in ((TARGET, generate()), (CHAIN_TARGET, generate_chain())):
         target.write_text(text)
         print(f"wrote {target} ({len(text.splitlines())} lines)")

@@ -82,6 +82,8 @@ __all__ = ["pack", "rhs", "rhs_sign", "rk4_step_reference", "rk4_steps", "regime
            "regime_terms", "simulate_double",
            "force_along", "tip_velocity", "METHODS", "RK4_MAX_STEP", "REGIME_NAMES"]
 
+#: The methods of :func:`simulate_double`: exact event-driven, RK4 (the method the paper's
+#: code names) or Heun (the paper's method: it reproduces every printed digit).
 METHODS = ("events", "rk4", "heun")
 
 #: The fixed-step methods and the code of their step in the compiled loop.

@@ -63,6 +63,7 @@ from .params import (
 __all__ = ["pack", "rhs", "simulate_single", "tip_state", "resistance_along", "METHODS",
            "PAPER_PHASES"]
 
+#: The methods of :func:`simulate_single`: exact event-driven, or the paper's explicit Euler.
 METHODS = ("events", "euler")
 
 #: The paper's phases: (regime, sgnV_h, sgnV_v, direction in which V_Ez crosses 0 at its end)
