@@ -1,28 +1,30 @@
 r"""A planar chain of n uniform links striking the bed: the paper's model for any n.
 
-State ``y = (q_1 ... q_n, q_1' ... q_n')`` (rad, rad/s).  The generated equations
-(:func:`granlib.derivation.derive_chain`, ``granlib/_generated_chain.py``) read
+State ``y = (q_1 ... q_n, q_1' ... q_n')`` (rad, rad/s), angles from the downward vertical as
+in the paper; the tip of the last link strikes the bed and the resistance of Eq. (1)-(4) acts
+at E on its immersed part.  This module holds the chain's record (:class:`Chain`), the
+validation of a case and the driver :func:`simulate_chain`; the equations are in
+:mod:`granlib.dynamics` (generated from the sympy derivation for every n up to 6) and the
+methods in their own modules:
 
-.. math::  M(q)\,\ddot q = f(q, \dot q) + J_E(q)^T F, \qquad F = (F_x, F_z),
-
-M the n x n mass matrix, J_E = dV_E/dq' the 2 x n Jacobian of the velocity of the material
-point of the last link at E, and F the resistance of Eq. (1)-(4) at E.  M q'' is solved
-numerically (LU, numpy's ``solve`` inside the compiled code).
-
-Methods (this module, for every n = 1 ... 6)
---------------------------------------------
+``events`` (default)
+    Exact, event-driven, with sliding and sticking regimes per velocity component of E
+    (:mod:`granlib.events`).  For one link, the single pendulum's own method
+    (:func:`granlib.single.simulate_single`).
 ``euler``, ``heun``, ``rk4``
-    Fixed step, the signs of V_E evaluated by ``sign()`` at every stage (Mathematica's
-    ``FixedStep`` with ``Sign``, as the paper's double-pendulum listing), stopping at the first
-    step end where every ``|q_i'|`` is below the threshold.  Tableaux: explicit Euler (Euler,
-    1768), Heun's explicit trapezoid (Heun, 1900), classical RK4 (Kutta, 1901); Hairer,
-    Norsett & Wanner, *Solving ODEs I*, II.1.
+    Fixed step, Sign[V_E] at every stage (:mod:`granlib.fixed_step`), stopping at the first
+    step end where every ``|q_i'|`` is below the threshold.  For one link, only ``euler``,
+    the paper's single-pendulum method with its two phases.
 
 A run also ends, with status 7, when a joint above the tip reaches the bed's surface: the
 resistance law acts on the last link's immersed part only, so the model does not cover a
-joint dipping in (the message names the joint).  The event-driven exact method of the double
-pendulum is not yet generalised to n links; for n = 1 and 2 :mod:`granlib.single` and
-:mod:`granlib.double` remain the models the book uses.
+joint dipping in (the message names the joint).
+
+What "the chain stops" means (:func:`stop_summary`): the paper's criterion (every
+``|q_i'|`` below the threshold) gives ``stopping_time``; for three links or more it may
+never be met, or be met at a turning point of the links above a tip the sand already holds
+-- a linkage that nothing damps -- so the first instant the tip is held
+(``tip_rest_time``) and the energy the linkage keeps (``residual_energy``) are reported too.
 """
 
 from __future__ import annotations
@@ -32,19 +34,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _generated_chain as gen_chain
-from . import events, forces
+from . import events
 from .codegen import MAX_LINKS
-from .events import JOINT_IN_BED, RegimeModel
+from .dynamics import HEAD as _HEAD
+from .dynamics import chain_terms, kernels, offsets
+from .events import RegimeModel
+from .fixed_step import JOINT_IN_BED, SCHEMES, runner
 from .integrators import (
-    ENERGY_CHECK_EVERY,
     REST_MESSAGES,
     Phase,
     PiecewiseSolution,
     SimulationResult,
     instability_tolerance,
-    jit,
-    track_extremes,
 )
 from .params import (
     MAX_SWITCHES,
@@ -63,11 +64,13 @@ from .params import (
     check_step,
 )
 
-__all__ = ["Chain", "simulate_chain", "fixed_step_run", "state_info", "joint_depths",
-           "METHODS", "MAX_LINKS", "chain_terms", "JOINT_IN_BED"]
+__all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
+           "fixed_step_run", "state_info", "joint_depths", "regime_terms", "kinematics",
+           "regime_model", "tip_rate", "METHODS", "ALL_METHODS", "MAX_LINKS", "chain_terms",
+           "JOINT_IN_BED"]
 
 #: Fixed-step methods and the code of their step in the compiled loop.
-METHODS = {"euler": 0, "heun": 1, "rk4": 2}
+METHODS = SCHEMES
 
 #: Every method, the exact one first (the default).
 ALL_METHODS = ("events", "euler", "heun", "rk4")
@@ -81,9 +84,9 @@ MAX_STEP = 1e-4
 #: Largest |impact angular velocity| accepted (rad/s).
 DQ_MAX = 1000.0
 
-# Packed layout: n, d_c, rho, g, on, six coefficients, then m (n), L (n), q0 (n).
-_N, _DC, _RHO, _G, _ON, _BETA, _ETAH, _ETAVP, _LAMP, _ETAVW, _LAMW = range(11)
-_HEAD = 11
+# Packed layout (granlib.dynamics): n, d_c, rho, g, on, six coefficients, then m (n), L (n),
+# q0 (n).
+_N = 0
 
 
 
@@ -138,211 +141,47 @@ class Chain(_ChainRecord):
 
 
 # --------------------------------------------------------------------------------------------
-# compiled pieces: one set for every n (n is read from the packed parameters)
+# the compiled pieces of granlib.dynamics and granlib.fixed_step, for the chain packed in p
 # --------------------------------------------------------------------------------------------
 
-_terms_into = gen_chain.chain_terms_into  # register_jitable: inlined into the kernels below
-_terms_size = gen_chain.chain_terms_size
+def _kernels(p):
+    return kernels(int(p[_N]))
 
 
-def chain_terms(n):
-    """The generated function ``chain{n}_terms`` (plain Python)."""
-    return getattr(gen_chain, f"chain{n}_terms")
+def state_info(y, p):
+    """(z_tip (m), depth of the deepest joint above the tip (m, -inf for one link), mechanical
+    energy (J)) at state ``y`` of the chain packed in ``p``."""
+    return _kernels(p).state_info(np.ascontiguousarray(y, dtype=float), p)
 
 
-# offsets into the generated outputs (see granlib.codegen.chain_source)
-@jit
-def _offsets(n):
-    """(f, J_x, J_z, z_tip, V_Ex, V_Ez, first joint depth, kinetic)."""
-    nn = n * n
-    return nn, nn + n, nn + 2 * n, nn + 3 * n + 2, nn + 3 * n + 4, nn + 3 * n + 5, \
-        nn + 3 * n + 6, nn + 4 * n + 5
+def joint_depths(y, p):
+    """Depths below the surface (m) of joints 1 ... n-1 at state ``y`` (negative above)."""
+    return _kernels(p).joint_depths(np.ascontiguousarray(y, dtype=float), p)
 
 
-@jit
-def _unpack_into(y, p, out):
-    n = int(p[_N])
-    _terms_into(n, y[:n], y[n:], p[_HEAD:_HEAD + n], p[_HEAD + n:_HEAD + 2 * n],
-                p[_HEAD + 2 * n:_HEAD + 3 * n], p[_G], out)
-
-
-@jit
-def _cholesky(M, n):
-    """M = C C^T (M symmetric positive definite): C into the lower triangle of M."""
-    for j in range(n):
-        d = M[j, j]
-        for k in range(j):
-            d -= M[j, k] * M[j, k]
-        d = math.sqrt(d)
-        M[j, j] = d
-        for i in range(j + 1, n):
-            v = M[i, j]
-            for k in range(j):
-                v -= M[i, k] * M[j, k]
-            M[i, j] = v / d
-
-
-@jit
-def _cholesky_solve(C, b, n):
-    """b := M^{-1} b, M = C C^T from :func:`_cholesky` (the two triangular solves)."""
-    for i in range(n):
-        v = b[i]
-        for k in range(i):
-            v -= C[i, k] * b[k]
-        b[i] = v / C[i, i]
-    for i in range(n - 1, -1, -1):
-        v = b[i]
-        for k in range(i + 1, n):
-            v -= C[k, i] * b[k]
-        b[i] = v / C[i, i]
-
-
-@jit
-def _rate_into(y, p, out, M, b, o):
-    """dy/dt into ``out`` with Sign[V_E] at this state (``M``, ``b``, ``o`` are work arrays):
-    M q'' = f + J_E^T F solved by Cholesky, M being symmetric positive definite."""
-    n = int(p[_N])
-    _unpack_into(y, p, o)
-    of, ojx, ojz, oz, ovx, ovz, _, _ = _offsets(n)
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = o[i * n + j]
-        b[i] = o[of + i]
-    z, vx, vz = o[oz], o[ovx], o[ovz]
-    if p[_ON] != 0.0 and z > 0.0:
-        qn = y[n - 1]
-        fx, fz = forces.resistance_force(
-            forces.sign(vx), forces.sign(vz), vx, vz, z, math.tan(qn), math.cos(qn),
-            p[_DC], p[_RHO], p[_G], p[_BETA], p[_ETAH], p[_ETAVP], p[_LAMP], p[_ETAVW],
-            p[_LAMW])
-        for i in range(n):
-            b[i] += o[ojx + i] * fx + o[ojz + i] * fz
-    _cholesky(M, n)
-    _cholesky_solve(M, b, n)
-    for i in range(n):
-        out[i] = y[n + i]
-        out[n + i] = b[i]
-
-
-@jit
 def regime_terms(y, p, mode_x, mode_z):
     """The regime terms of :mod:`granlib.events` at state ``y`` in the regime
     ``(mode_x, mode_z)`` (a mode of 0 holds that component of V_E at zero): offsets
     :func:`granlib.events.layout` (n)."""
-    n = int(p[_N])
-    o = np.empty(_terms_size(n))
-    _unpack_into(y, p, o)
-    of, ojx, ojz, oz, ovx, ovz, _, _ = _offsets(n)
-    M = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = o[i * n + j]
-    _cholesky(M, n)
-    u = np.empty(n)
-    gx = np.empty(n)
-    gz = np.empty(n)
-    for i in range(n):
-        u[i] = o[of + i]
-        gx[i] = o[ojx + i]
-        gz[i] = o[ojz + i]
-    _cholesky_solve(M, u, n)
-    _cholesky_solve(M, gx, n)
-    _cholesky_solve(M, gz, n)
-    a0x = o[oz - 2]
-    a0z = o[oz - 1]
-    w11 = w12 = w21 = w22 = 0.0
-    for i in range(n):
-        a0x += o[ojx + i] * u[i]
-        a0z += o[ojz + i] * u[i]
-        w11 += o[ojx + i] * gx[i]
-        w12 += o[ojx + i] * gz[i]
-        w21 += o[ojz + i] * gx[i]
-        w22 += o[ojz + i] * gz[i]
-    z, vx, vz = o[oz], o[ovx], o[ovz]
-    qn = y[n - 1]
-    fx = fz = 0.0
-    sx = sp = sw = 0.0
-    if p[_ON] != 0.0 and z > 0.0:
-        # a held component gets sign 0: the law then gives it no force (no drag at V = 0)
-        fx, fz = forces.resistance_force(
-            mode_x, mode_z, vx, vz, z, math.tan(qn), math.cos(qn), p[_DC], p[_RHO], p[_G],
-            p[_BETA], p[_ETAH], p[_ETAVP], p[_LAMP], p[_ETAVW], p[_LAMW])
-        sx = forces.static_horizontal_bound(z, p[_DC], p[_RHO], p[_G], p[_ETAH])
-        volume = forces.immersed_volume(z, p[_DC], math.cos(qn))
-        sp = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVP],
-                                          p[_LAMP])
-        sw = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVW],
-                                          p[_LAMW])
-    if mode_x == 0.0 and mode_z == 0.0:
-        det = w11 * w22 - w12 * w21
-        fx = (-a0x * w22 + w12 * a0z) / det
-        fz = (-w11 * a0z + w21 * a0x) / det
-    elif mode_x == 0.0:
-        fx = -(a0x + w12 * fz) / w11
-    elif mode_z == 0.0:
-        fz = -(a0z + w21 * fx) / w22
-    out = np.empty(3 * n + 14)
-    for i in range(n):
-        out[i] = u[i]
-        out[n + 2 * i] = gx[i]
-        out[n + 2 * i + 1] = gz[i]
-    k = 3 * n
-    out[k] = a0x
-    out[k + 1] = a0z
-    out[k + 2] = w11
-    out[k + 3] = w12
-    out[k + 4] = w21
-    out[k + 5] = w22
-    out[k + 6] = fx
-    out[k + 7] = fz
-    out[k + 8] = sx
-    out[k + 9] = sp
-    out[k + 10] = sw
-    out[k + 11] = vx
-    out[k + 12] = vz
-    out[k + 13] = z
-    return out
+    return _kernels(p).regime_terms(np.ascontiguousarray(y, dtype=float), p, float(mode_x),
+                                    float(mode_z))
 
 
-@jit
-def regime_rhs(t, y, p, mode_x, mode_z):
-    """dy/dt in the regime ``(mode_x, mode_z)`` (:func:`regime_terms`)."""
-    n = int(p[_N])
-    r = regime_terms(y, p, mode_x, mode_z)
-    fx, fz = r[3 * n + 6], r[3 * n + 7]
-    out = np.empty(2 * n)
-    for i in range(n):
-        out[i] = y[n + i]
-        out[n + i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
-    return out
-
-
-@jit
 def kinematics(y, p):
     """(z_tip (m), V_Ex, V_Ez (m/s)) at state ``y``."""
-    n = int(p[_N])
-    o = np.empty(_terms_size(n))
-    _unpack_into(y, p, o)
-    _, _, _, oz, ovx, ovz, _, _ = _offsets(n)
-    return o[oz], o[ovx], o[ovz]
+    return _kernels(p).kinematics(np.ascontiguousarray(y, dtype=float), p)
 
 
-@jit
-def tip_rate_of(y, p):
-    """dz_tip/dt (m/s) at state ``y``: the generated V_Ez with the surface put through the
-    tip (q0 := q), where E is the tip itself."""
-    n = int(p[_N])
-    o = np.empty(_terms_size(n))
-    q = y[:n]
-    _terms_into(n, q, y[n:], p[_HEAD:_HEAD + n], p[_HEAD + n:_HEAD + 2 * n], q, p[_G], o)
-    return o[_offsets(n)[5]]
+def fixed_step_run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
+    """:func:`granlib.fixed_step.runner` for the chain packed in ``p``."""
+    return runner(int(p[_N]))(np.ascontiguousarray(y0, dtype=float), h, t_max, p, threshold,
+                              record_every, scheme, energy_tol)
 
 
 def mass_jacobian(y, p):
     """(M, J_E) at state ``y``: the n x n mass matrix and the 2 x n Jacobian of V_E."""
     n = int(p[_N])
-    o = np.empty(gen_chain.chain_terms_size(n))
-    _unpack_into(np.ascontiguousarray(y, dtype=float), p, o)
+    o = _kernels(p).terms(np.ascontiguousarray(y, dtype=float), p)
     nn = n * n
     return o[:nn].reshape(n, n).copy(), np.vstack([o[nn + n:nn + 2 * n], o[nn + 2 * n:nn + 3 * n]])
 
@@ -350,164 +189,12 @@ def mass_jacobian(y, p):
 def regime_model(p) -> RegimeModel:
     """The chain (packed parameters ``p``) as :mod:`granlib.events` sees it."""
     n = int(p[_N])
-    return RegimeModel(n=n, regime_terms=regime_terms, regime_rhs=regime_rhs,
-                       kinematics=kinematics, tip_rate=tip_rate_of,
+    k = kernels(n)
+    return RegimeModel(n=n, regime_terms=k.regime_terms, regime_rhs=k.regime_rhs,
+                       kinematics=k.kinematics, tip_rate=k.tip_rate,
                        mass_jacobian=mass_jacobian,
                        length=float(np.sum(p[_HEAD + n:_HEAD + 2 * n])),
-                       joint_depths=joint_depths if n >= 2 else None)
-
-
-@jit
-def state_info(y, p):
-    """(z_tip (m), depth of the deepest joint above the tip (m, -inf for one link), mechanical
-    energy (J)) at state ``y``."""
-    n = int(p[_N])
-    o = np.empty(_terms_size(n))
-    _unpack_into(y, p, o)
-    _, _, _, oz, _, _, oj, ok = _offsets(n)
-    deepest = -np.inf
-    for i in range(n - 1):
-        deepest = max(deepest, o[oj + i])
-    return o[oz], deepest, o[ok] + o[ok + 1]
-
-
-@jit
-def joint_depths(y, p):
-    """Depths below the surface (m) of joints 1 ... n-1 at state ``y`` (negative above)."""
-    n = int(p[_N])
-    o = np.empty(_terms_size(n))
-    _unpack_into(y, p, o)
-    oj = _offsets(n)[6]
-    return o[oj:oj + n - 1].copy()
-
-
-@jit
-def _finish_step(scheme, y, h, p, w, M, b, o):
-    """The stages after the first of one step of ``scheme`` (0 Euler, 1 Heun, 2 RK4) from
-    ``y``, whose rate is already in ``w[0]``; the new state goes to ``w[5]``.  ``w`` is the
-    (6, 2n) work array (k1 ... k4, stage state, result), ``M``, ``b``, ``o`` the solver's."""
-    m = y.size
-    k1, k2, k3, k4, ys, out = w[0], w[1], w[2], w[3], w[4], w[5]
-    if scheme == 0:
-        for j in range(m):
-            out[j] = y[j] + h * k1[j]
-        return
-    if scheme == 1:
-        for j in range(m):
-            ys[j] = y[j] + h * k1[j]
-        _rate_into(ys, p, k2, M, b, o)
-        u = h * 0.5
-        for j in range(m):
-            out[j] = y[j] + u * k1[j] + u * k2[j]
-        return
-    for j in range(m):
-        ys[j] = y[j] + 0.5 * h * k1[j]
-    _rate_into(ys, p, k2, M, b, o)
-    for j in range(m):
-        ys[j] = y[j] + 0.5 * h * k2[j]
-    _rate_into(ys, p, k3, M, b, o)
-    for j in range(m):
-        ys[j] = y[j] + h * k3[j]
-    _rate_into(ys, p, k4, M, b, o)
-    for j in range(m):
-        out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
-
-
-@jit
-def fixed_step_run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
-    """Fixed-step run; returns ``(status, t_end, ts, ys, n_steps, joint, extremes)``.
-
-    Status 0 criterion met (every |q_i'| below ``threshold`` at a step end), 1 t_max, 2 tip
-    left the bed, 5 step too coarse (a non-finite state, or the mechanical energy risen more
-    than ``energy_tol`` above its running minimum), 7 joint ``joint`` (1-based) at or below
-    the surface.  ``extremes`` (2n, 4n + 1): the states of smallest and largest q_i, q_i' and
-    of the deepest tip over every step.  The last step is shortened to end at t_max.
-    """
-    n = int(p[_N])
-    n_last = max(1, int(math.ceil(t_max / h * (1.0 - 1e-12))))
-    n_rec = n_last // record_every + 3
-    ts = np.empty(n_rec)
-    ys = np.empty((2 * n, n_rec))
-    ts[0] = 0.0
-    ys[:, 0] = y0
-    k = 1
-    ext = np.empty((2 * n, 4 * n + 1))
-    for j in range(4 * n + 1):
-        ext[:, j] = y0
-    z_best = 0.0
-    y = y0.copy()
-    w = np.empty((6, 2 * n))
-    M = np.empty((n, n))
-    b = np.empty(n)
-    o = np.empty(_terms_size(n))
-    y_new = w[5]
-    y_prev = np.empty(2 * n)
-    _, _, _, oz, _, _, oj, ok = _offsets(n)
-    e_min = state_info(y0, p)[2]
-    status = 1
-    joint = 0
-    i = 0
-    # The first stage of a step evaluates the generated terms at its initial state, so the
-    # checks on the end of step i (tip, joints, energy) are made from stage 1 of step i + 1:
-    # no extra evaluation per step.
-    _rate_into(y, p, w[0], M, b, o)
-    while i < n_last:
-        h_i = t_max - (n_last - 1) * h if i == n_last - 1 else h
-        _finish_step(scheme, y, h_i, p, w, M, b, o)
-        t_new = t_max if i == n_last - 1 else (i + 1) * h
-        finite = True
-        for j in range(2 * n):
-            finite = finite and math.isfinite(y_new[j])
-        if not finite:
-            status = 5
-            break
-        y_prev[:] = y
-        y[:] = y_new
-        i += 1
-        _rate_into(y, p, w[0], M, b, o)  # stage 1 of the next step; o now describes y
-        z = o[oz]
-        deepest = -np.inf
-        for j in range(n - 1):
-            deepest = max(deepest, o[oj + j])
-        e = o[ok] + o[ok + 1]
-        if (i % ENERGY_CHECK_EVERY == 1 or i == n_last) and e > e_min + energy_tol:
-            status = 5  # end at the last state before the energy rose
-            y[:] = y_prev
-            i -= 1
-            break
-        e_min = min(e_min, e)
-        z_best = track_extremes(y, z, ext, z_best)
-        if deepest >= 0.0:
-            status = JOINT_IN_BED
-            for j in range(n - 1):
-                if o[oj + j] >= 0.0:
-                    joint = j + 1
-                    break
-        elif z < 0.0:
-            status = 2
-        else:
-            still = True
-            for j in range(n):
-                still = still and abs(y[n + j]) < threshold
-            if still:
-                status = 0
-        if status != 1 or i % record_every == 0 or i == n_last:
-            ts[k] = t_new
-            ys[:, k] = y
-            k += 1
-        if status != 1:
-            break
-    if status != 1 and status != 5 and state_info(y, p)[2] > e_min + energy_tol:
-        status = 5  # a run away between two energy checks is not a stop or an exit
-    if status == 5:
-        t_end = t_max if i == n_last else i * h
-        if ts[k - 1] != t_end:
-            ts[k] = t_end
-            ys[:, k] = y
-            k += 1
-    else:
-        t_end = ts[k - 1]
-    return status, t_end, ts[:k], ys[:, :k], i, joint, ext
+                       joint_depths=k.joint_depths if n >= 2 else None)
 
 
 # --------------------------------------------------------------------------------------------
@@ -731,9 +418,8 @@ def stop_summary(result, p, until_rest, failure=None) -> dict:
         if last.regime == "stick":
             out["tip_held_to_end"] = True
             y = np.ascontiguousarray(result.sol(last.start)[:, 0])
-            o = np.empty(gen_chain.chain_terms_size(n))
-            _unpack_into(y, p, o)
-            out["residual_energy"] = float(o[_offsets(n)[7]])
+            o = _kernels(p).terms(y, p)
+            out["residual_energy"] = float(o[offsets(n)[7]])
     if until_rest:
         last = result.phases[-1] if result.phases else None
         at_rest = n <= 2 and last is not None and last.regime == "stick"

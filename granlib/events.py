@@ -63,6 +63,11 @@ RTOL, ATOL = 1e-11, 1e-12
 #: Relative tolerance of the MLCP's complementarity tests (accelerations, forces).
 MLCP_TOL = 1e-9
 
+#: A velocity component's zero is located this far (m/s) on its far side (see
+#: :func:`_regime_events`): above round-off of velocities of order 1 m/s, and a shift of the
+#: located instant by VELOCITY_TOL / |dV/dt|, about 1e-15 s.
+VELOCITY_TOL = 1e-15
+
 #: Status of a run that ended because a joint above the tip reached the bed's surface.
 JOINT_IN_BED = 7
 
@@ -272,9 +277,14 @@ def _regime_events(model: RegimeModel, modes, threshold):
     for c in range(2):
         m = modes[c]
         if m != 0.0:
-            # m * V_c decreases through 0: the component's velocity reaches zero
+            # m * V_c decreases through 0: the component's velocity reaches zero.  A regime
+            # often starts with V_c = 0 (it began where another component's velocity did, or
+            # this one's left its bound); a function exactly 0 at the start would count as a
+            # root there whenever the first solver step ends on the wrong side (V_c moving
+            # away and back within one step), and end the regime before it has begun: the
+            # zero is moved VELOCITY_TOL (m/s) past round-off instead.
             events.append(_event(lambda t, y, p, mx, mz, i=lay.v + c, m=m:
-                                 m * terms(y, p, mx, mz)[i], -1.0))
+                                 m * terms(y, p, mx, mz)[i] + VELOCITY_TOL, -1.0))
             labels.append(("velocity", c))
         else:
             lo_index = lay.s_x if c == 0 else lay.s_p

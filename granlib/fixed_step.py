@@ -1,0 +1,158 @@
+"""The fixed-step methods for a chain of n links: explicit Euler, Heun and classical RK4.
+
+The signs of V_E are evaluated by ``sign()`` at every stage (Mathematica's ``FixedStep`` with
+``Sign``, as in the paper's double-pendulum listing), and a run stops at the first step end
+where every ``|q_i'|`` is below the threshold.  Tableaux: explicit Euler (Euler, 1768),
+Heun's explicit trapezoid (Heun, 1900), classical RK4 (Kutta, 1901); Hairer, Norsett &
+Wanner, *Solving ODEs I*, II.1.  :func:`runner` compiles the loop once per n on the chain's
+:func:`granlib.dynamics.kernels`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from .dynamics import kernels
+from .integrators import ENERGY_CHECK_EVERY, jit, track_extremes
+
+__all__ = ["SCHEMES", "runner", "JOINT_IN_BED"]
+
+#: The fixed-step methods and the code of their step in the compiled loop.
+SCHEMES = {"euler": 0, "heun": 1, "rk4": 2}
+
+#: Status of a run that ended because a joint above the tip reached the bed's surface.
+JOINT_IN_BED = 7
+
+
+@functools.cache
+def runner(n: int):
+    """The compiled fixed-step loop of a chain of ``n`` links:
+    ``run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol)`` returning
+    ``(status, t_end, ts, ys, n_steps, joint, extremes)``.
+
+    Status 0 criterion met (every |q_i'| below ``threshold`` at a step end), 1 t_max, 2 tip
+    left the bed, 5 step too coarse (a non-finite state, or the mechanical energy risen more
+    than ``energy_tol`` (J) above its running minimum), 7 joint ``joint`` (1-based) at or
+    below the surface.  ``extremes`` (2n, 4n + 1): the states of smallest and largest q_i,
+    q_i' and of the deepest tip over every step.  The last step is shortened to end at t_max.
+    """
+    k = kernels(n)
+    rate_into, state_info, joint_depths = k.rate_into, k.state_info, k.joint_depths
+    size = 2 * n
+
+    def finish_step(scheme, y, h, p, w, M, b):
+        # the stages after the first from y, whose rate is already in w[0]; the new state
+        # goes to w[5] (w: k1 ... k4, stage state, result)
+        k1, k2, k3, k4, ys, out = w[0], w[1], w[2], w[3], w[4], w[5]
+        if scheme == 0:
+            for j in range(size):
+                out[j] = y[j] + h * k1[j]
+            return
+        if scheme == 1:
+            for j in range(size):
+                ys[j] = y[j] + h * k1[j]
+            rate_into(ys, p, k2, M, b)
+            u = h * 0.5
+            for j in range(size):
+                out[j] = y[j] + u * k1[j] + u * k2[j]
+            return
+        for j in range(size):
+            ys[j] = y[j] + 0.5 * h * k1[j]
+        rate_into(ys, p, k2, M, b)
+        for j in range(size):
+            ys[j] = y[j] + 0.5 * h * k2[j]
+        rate_into(ys, p, k3, M, b)
+        for j in range(size):
+            ys[j] = y[j] + h * k3[j]
+        rate_into(ys, p, k4, M, b)
+        for j in range(size):
+            out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
+
+    finish_step.__qualname__ = finish_step.__name__ = f"chain{n}_finish_step"
+    finish_step = jit(finish_step)
+
+    def run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
+        n_last = max(1, int(math.ceil(t_max / h * (1.0 - 1e-12))))
+        n_rec = n_last // record_every + 3
+        ts = np.empty(n_rec)
+        ys = np.empty((size, n_rec))
+        ts[0] = 0.0
+        ys[:, 0] = y0
+        kk = 1
+        ext = np.empty((size, 4 * n + 1))
+        for j in range(4 * n + 1):
+            ext[:, j] = y0
+        z_best = 0.0
+        y = y0.copy()
+        w = np.empty((6, size))
+        M = np.empty((n, n))
+        b = np.empty(n)
+        y_new = w[5]
+        y_prev = np.empty(size)
+        e_min = state_info(y0, p)[2]
+        status = 1
+        joint = 0
+        i = 0
+        # The first stage of a step evaluates the generated terms at its initial state, so
+        # the checks on the end of step i (tip, joints, energy) are made from stage 1 of step
+        # i + 1: no extra evaluation per step.
+        rate_into(y, p, w[0], M, b)
+        while i < n_last:
+            h_i = t_max - (n_last - 1) * h if i == n_last - 1 else h
+            finish_step(scheme, y, h_i, p, w, M, b)
+            t_new = t_max if i == n_last - 1 else (i + 1) * h
+            finite = True
+            for j in range(size):
+                finite = finite and math.isfinite(y_new[j])
+            if not finite:
+                status = 5
+                break
+            y_prev[:] = y
+            y[:] = y_new
+            i += 1
+            z, deepest, e = rate_into(y, p, w[0], M, b)  # stage 1 of the next step
+            if (i % ENERGY_CHECK_EVERY == 1 or i == n_last) and e > e_min + energy_tol:
+                status = 5  # end at the last state before the energy rose
+                y[:] = y_prev
+                i -= 1
+                break
+            e_min = min(e_min, e)
+            z_best = track_extremes(y, z, ext, z_best)
+            if deepest >= 0.0:
+                status = JOINT_IN_BED
+                depths = joint_depths(y, p)
+                for j in range(n - 1):
+                    if depths[j] >= 0.0:
+                        joint = j + 1
+                        break
+            elif z < 0.0:
+                status = 2
+            else:
+                still = True
+                for j in range(n):
+                    still = still and abs(y[n + j]) < threshold
+                if still:
+                    status = 0
+            if status != 1 or i % record_every == 0 or i == n_last:
+                ts[kk] = t_new
+                ys[:, kk] = y
+                kk += 1
+            if status != 1:
+                break
+        if status != 1 and status != 5 and state_info(y, p)[2] > e_min + energy_tol:
+            status = 5  # a run away between two energy checks is not a stop or an exit
+        if status == 5:
+            t_end = t_max if i == n_last else i * h
+            if ts[kk - 1] != t_end:
+                ts[kk] = t_end
+                ys[:, kk] = y
+                kk += 1
+        else:
+            t_end = ts[kk - 1]
+        return status, t_end, ts[:kk], ys[:, :kk], i, joint, ext
+
+    run.__qualname__ = run.__name__ = f"chain{n}_fixed_step_run"
+    return jit(run)
