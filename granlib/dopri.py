@@ -229,24 +229,38 @@ def _all_finite(x):
     return True
 
 
+# (array copies are loops: numba compiles a slice assignment slowly, ~1 s each)
+
+@numba.njit(**_NOPYTHON)
+def _copy(src, dst):
+    for i in range(src.size):
+        dst[i] = src[i]
+
+
 @numba.njit(**_NOPYTHON)
 def _grow1(a, size):
     b = np.empty(size, a.dtype)
-    b[:a.shape[0]] = a
+    for i in range(a.shape[0]):
+        b[i] = a[i]
     return b
 
 
 @numba.njit(**_NOPYTHON)
 def _grow2(a, size):
     b = np.empty((size, a.shape[1]), a.dtype)
-    b[:a.shape[0]] = a
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 
 @numba.njit(**_NOPYTHON)
 def _grow3(a, size):
     b = np.empty((size, a.shape[1], a.shape[2]), a.dtype)
-    b[:a.shape[0]] = a
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            for k in range(a.shape[2]):
+                b[i, j, k] = a[i, j, k]
     return b
 
 
@@ -541,7 +555,7 @@ def integrate(rhs, events, t0, t_end, y0, args, rtol, atol, max_step, first_step
     Fs = np.empty((cap, _N_POLY, n))
     n_pts = 1
     ts[0] = t0
-    ys[0] = y0
+    _copy(y0, ys[0])
     ev_cap = 16
     ev_which = np.empty(ev_cap, np.int64)
     ev_t = np.empty(ev_cap)
@@ -689,7 +703,7 @@ def integrate(rhs, events, t0, t_end, y0, args, rtol, atol, max_step, first_step
         # ---- output: the point and the step's interpolant
         if n_pts > 1 and ts[n_pts - 1] == t_out:
             # scipy drops a terminal point equal to the last one, and its interpolant
-            y[:] = y_new
+            _copy(y_new, y)
             continue
         if n_pts == cap:
             cap *= 2
@@ -698,15 +712,16 @@ def integrate(rhs, events, t0, t_end, y0, args, rtol, atol, max_step, first_step
             hs = _grow1(hs, cap)
             Fs = _grow3(Fs, cap)
         hs[n_pts - 1] = h
-        Fs[n_pts - 1] = Fstep
+        for r in range(_N_POLY):
+            _copy(Fstep[r], Fs[n_pts - 1, r])
         ts[n_pts] = t_out
         if terminate:
             _dense_at(t_out, t_old, h, y, Fstep, ys[n_pts])
         else:
-            ys[n_pts] = y_new
+            _copy(y_new, ys[n_pts])
         n_pts += 1
-        y[:] = y_new
-        K[0] = K[_N_STAGES]  # FSAL: f(t_new, y_new) is the next step's first stage
+        _copy(y_new, y)
+        _copy(K[_N_STAGES], K[0])  # FSAL: f(t_new, y_new) is the next step's first stage
     return (status, nfev, ts[:n_pts], ys[:n_pts], hs[:n_pts - 1], Fs[:n_pts - 1],
             ev_which[:n_rec], ev_t[:n_rec], ev_y[:n_rec])
 
