@@ -7,6 +7,14 @@ its flag's name, ``method``, ``until_rest``, the case's ``--json`` outputs (nest
 text) and ``model_version`` (:func:`granlib.cases.model_version`); every row has the same
 columns (:func:`granlib.cases.summary_keys`), empty where a value does not apply.
 
+The chain (``kind="chain"``, :mod:`granlib.chain`).  An axis over ``n`` or a scalar is as above;
+an axis over a list (``q0``, ``dq0``, ``m``, ``L``: one value per link) is one comma list or
+several separated by ``;`` (``"80,60,45;70,50,40"``, from Python a list of lists); an axis over
+one link's entry (``q0_2``, ``L_3``, ...; flags ``--q0-2``, ``--L-3``) is a value, a comma list or
+``START:STOP:N`` and sets that entry of the list given or of the default one.  The CSV's input
+columns are ``n``, ``q0-1`` ... ``L-6`` (empty beyond n) and the scalars, each case made whole
+(:func:`granlib.cases.resolve_chain`), which is also the key ``resume`` matches.
+
 Invalid cases.  Every case is validated before anything runs.  A value that is invalid in
 every case that holds it (a mass of 0, ``dq0 > 0``) is a mistake: the sweep stops with the
 usual one-line error.  A combination that is invalid although each of its values is valid in
@@ -406,9 +414,12 @@ def _check_row(kind, row, out_keys, extra):
         links = int(row["n"])
         for name in CHAIN_LISTS:
             given = sum(row[_column(f"{name}_{i}")] != "" for i in range(1, CHAIN_MAX_LINKS + 1))
-            if given != links:
-                raise _BadCell(f"columns {name}-1 ... {name}-{CHAIN_MAX_LINKS}: {given} values "
-                               f"for n = {links} links")
+            if given < links:
+                raise _BadCell(f"column {_column(f'{name}_{given + 1}')} is empty, but n = "
+                               f"{links}")
+            if given > links:
+                raise _BadCell(f"column {_column(f'{name}_{links + 1}')} holds a value beyond "
+                               f"n = {links} links")
     if status not in STATUS_MESSAGES or row["message"] != STATUS_MESSAGES[status]:
         raise _BadCell(f"status {row['status']!r} and message {row['message']!r} do not agree")
     if (row["stopping_time"] == "") != (status != 0):
@@ -464,7 +475,11 @@ def _check_chain_inputs(row, checked):
         cells = [_column(f"{name}_{i}") for i in range(1, CHAIN_MAX_LINKS + 1)]
         values = [checked(col, _check_float) for col in cells]
         if None in values and any(v is not None for v in values[values.index(None):]):
-            raise _BadCell(f"columns {cells[0]} ... {cells[-1]}: a gap between links")
+            after = next(c for c, v in zip(cells[values.index(None):],
+                                           values[values.index(None):], strict=True)
+                         if v is not None)
+            raise _BadCell(f"column {after}: a value after the empty "
+                           f"{cells[values.index(None)]}")
     for name in CHAIN_INPUTS:
         if name != "n":
             checked(_column(name), _check_float, False)
