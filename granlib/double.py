@@ -193,15 +193,15 @@ def rhs_sign(t, y, p, s1, s2):
 def regime_terms(y, p, mode_x, mode_z):
     r"""Everything a regime needs at state ``y``, as a float array of 20 entries.
 
-    With :math:`\dot V_E = a_0 + W F` (W = J A^{-1} B, a_0 = J A^{-1} b + \dot J) and the force
-    split into the sign-law part of the non-held components and the equivalent control of the
-    held ones (mode 0), the entries are
+    With :math:`\dot V_E = a_0 + W F` (:math:`W = J A^{-1} B`, :math:`a_0 = J A^{-1} b +
+    \dot J \dot q`) and the force split into the sign-law part of the non-held components and
+    the equivalent control of the held ones (mode 0), the entries are
 
-    ``0-1`` A^{-1} b; ``2-5`` M = A^{-1} B (row major); ``6-7`` a_0 (m/s^2); ``8-11`` W (row
-    major, 1/kg); ``12-13`` the force F actually applied in this regime (N), the held components'
-    equivalent control included; ``14`` S_x, the horizontal static bound; ``15`` S_p, ``16``
-    S_w, the vertical static bounds for plunging and withdrawing (N); ``17-18`` V_E (m/s);
-    ``19`` z_tip (m).
+    ``0-1`` :math:`A^{-1} b`; ``2-5`` :math:`M = A^{-1} B` (row major); ``6-7`` :math:`a_0`
+    (m/s^2); ``8-11`` W (row major, 1/kg); ``12-13`` the force F actually applied in this
+    regime (N), the held components' equivalent control included; ``14`` S_x, the horizontal
+    static bound; ``15`` S_p, ``16`` S_w, the vertical static bounds for plunging and
+    withdrawing (N); ``17-18`` V_E (m/s); ``19`` z_tip (m).
     """
     q1, q2, dq1, dq2 = y[0], y[1], y[2], y[3]
     a11, a12, a21, a22, b1, b2, B11, B12, B21, B22 = K.double_dynamics(
