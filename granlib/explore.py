@@ -7,12 +7,15 @@ The chapter runs in the static HTML, offline.  Everything it shows comes from he
   ended and, for the double pendulum, the regime timeline and the four curves sampled at
   ``samples`` evenly spaced instants (stored to 16 bits of each curve's range and compressed,
   :func:`pack_curves`);
-* :func:`single_model_js` writes the single pendulum's equations into JavaScript with sympy's
-  JavaScript printer: the kinematics and Eq. (5) from :func:`granlib.derivation.derive_single`
-  (the expressions :mod:`granlib.codegen` turns into ``granlib/_generated.py``) and the force
-  law of :func:`granlib.forces.resistance_force` called on sympy symbols, so that the page can
-  simulate *any* impact case, not only the grid's (``book/_static/explore.js`` integrates them
-  with classical RK4 and locates each phase's end by re-stepping);
+* :func:`single_model_js` and :func:`double_model_js` write both models' equations into
+  JavaScript with sympy's JavaScript printer: the kinematics, Eq. (5) and Eq. (6)-(7) and the
+  Jacobian of E from :mod:`granlib.derivation` (the expressions :mod:`granlib.codegen` turns
+  into ``granlib/_generated.py``) and the force law of :func:`granlib.forces.resistance_force`
+  called on sympy symbols, so that the page can simulate *any* impact case, not only the
+  grid's (``book/_static/explore.js`` runs granlib's two methods -- the single pendulum's two
+  phases, the double pendulum's event-driven regimes with their complementarity problem at
+  each switch -- integrating each smooth piece with classical RK4 and locating its end by
+  re-stepping);
 * :func:`page_html` is the notebook's HTML output: the controls, the data (one JSON block, read
   once) and the scripts, all served from the book's own files (``_static/plotly.min.js`` is the
   copy of the pinned plotly package's bundle that Sphinx puts in the build).
@@ -36,7 +39,7 @@ from sympy.printing.jscode import JavascriptCodePrinter
 
 from . import forces
 from .codegen import plain_symbols
-from .derivation import derive_single, linear_form, t
+from .derivation import derive_double, derive_single, linear_form, t
 from .double import simulate_double
 from .double import validate_impact as validate_double_impact
 from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
@@ -45,8 +48,10 @@ from .single import validate_impact as validate_single_impact
 
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
            "pack_curves", "unpack_curves",
-           "single_model_js", "page_html", "section_html", "paper_cases", "SECTIONS",
+           "single_model_js", "double_model_js", "model_js", "page_html", "section_html",
+           "paper_cases", "SECTIONS",
            "check_axis", "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
+           "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE",
            "NOTEBOOK_PARAMETERS", "check_parameters", "finite_or_none"]
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
@@ -57,10 +62,17 @@ STOP_KINDS = {0: "turning point", 1: "rest", 2: "tip left the bed", 3: "t_max re
 #: Regimes of the double pendulum's events method, as codes for the page's timeline.
 REGIME_CODES = {"free": 0, "sliding z": 1, "sliding x": 2, "stick": 3}
 
-#: RK4 step (s) of the single pendulum run in the page, and its time limit (s): the time
-#: limit is ``simulate_single``'s default, so the page and the build's grid end alike.
+#: RK4 step (s) of the simulations run in the page.  Their stopping times agree with granlib's
+#: exact ones to about 1e-10 s on the default grids and to 6e-8 s or better over the sliders'
+#: whole extent (200 random double-pendulum cases; 5e-4 s left 6e-6 s at q10 = 82 deg), against
+#: the 1e-6 s the browser test requires; a double-pendulum case takes some 50 ms.
 PAGE_STEP = 1e-4
+#: The single pendulum's time limit (s), ``simulate_single``'s default, so the page and the
+#: build's grid end alike (the double pendulum's is ``simulate_double``'s, 1 s).
 PAGE_T_MAX = 2.0
+#: Extents of the double pendulum's sliders: impact angles q10, q20 (degrees) and rates
+#: (rad/s), the region over which the page's simulation was checked against granlib.
+PAGE_Q10_RANGE, PAGE_Q20_RANGE, PAGE_RATE_RANGE = (30.0, 85.0), (10.0, 80.0), (-10.0, 5.0)
 
 #: Largest grid sizes the page accepts (points per axis): the data stays a few 100 kB.
 MAX_SINGLE_ANGLES, MAX_SINGLE_RATES, MAX_DOUBLE_RATES, MAX_SAMPLES = 30, 200, 60, 400
@@ -96,10 +108,10 @@ NOTEBOOK_PARAMETERS = {
     "single_q0_count": ("count", (2, MAX_SINGLE_ANGLES), ""),
     "single_rate_range": ("axis", (-20.0, -0.01), "rad/s"),
     "single_rate_count": ("count", (2, MAX_SINGLE_RATES), ""),
-    "double_rate_range": ("axis", (-20.0, 20.0), "rad/s"),
+    "double_rate_range": ("axis", PAGE_RATE_RANGE, "rad/s"),
     "double_rate_count": ("count", (2, MAX_DOUBLE_RATES), ""),
-    "double_q10": ("angle", (1.0, 89.0), "deg"),
-    "double_q20": ("angle", (1.0, 89.0), "deg"),
+    "double_q10": ("angle", PAGE_Q10_RANGE, "deg"),
+    "double_q20": ("angle", PAGE_Q20_RANGE, "deg"),
     "curve_samples": ("count", (20, MAX_SAMPLES), ""),
     "jobs": ("count", (1, 64), ""),
 }
@@ -391,6 +403,63 @@ def _single_equations():
              list(zip(["inertia", "torque_gravity", "lever_x", "lever_z"], dyn, strict=True)))]
 
 
+def _double_equations():
+    """The generated double-pendulum functions as (name, args, outputs), from the derivation
+    exactly as :func:`granlib.codegen.double_sources` reads them."""
+    d = derive_double()
+    s = d.symbols
+    q1, q2 = d.q1, d.q2
+    A, B, b = linear_form([d.eq6, d.eq7], [q1.diff(t, 2), q2.diff(t, 2)], (s["F_x"], s["F_z"]))
+    dq = [q1.diff(t), q2.diff(t)]
+    VE = sp.Matrix([d.V_E[0], d.V_E[2]])
+    J = VE.jacobian(dq)
+    drift = VE.diff(t).subs({q1.diff(t, 2): 0, q2.diff(t, 2): 0})
+    fns = [(q1, "q1"), (q2, "q2")]
+    state = ["q1", "q2", "dq1", "dq2"]
+    lengths = ["L1", "L2", "q10", "q20"]
+    kin = plain_symbols([d.z_T, d.L_E, VE[0], VE[1]], fns, s)
+    dyn = plain_symbols([A[0, 0], A[0, 1], A[1, 0], A[1, 1], b[0], b[1],
+                         B[0, 0], B[0, 1], B[1, 0], B[1, 1]], fns, s)
+    jac = plain_symbols([J[0, 0], J[0, 1], J[1, 0], J[1, 1], drift[0], drift[1]], fns, s)
+    return [("kinematics", state + lengths,
+             list(zip(["z_tip", "L_E", "V_Ex", "V_Ez"], kin, strict=True))),
+            ("dynamics", state + ["m1", "m2", "L1", "L2", "q10", "q20", "g"],
+             list(zip(["A11", "A12", "A21", "A22", "b1", "b2", "B11", "B12", "B21", "B22"], dyn,
+                      strict=True))),
+            ("velocity_jacobian", state + lengths,
+             list(zip(["J11", "J12", "J21", "J22", "Jdot_x", "Jdot_z"], jac, strict=True)))]
+
+
+def double_model_js(model: DoublePendulum | None = None) -> str:
+    """JavaScript source defining ``window.GranlibDoubleModel``: the double pendulum's
+    generated kinematics, Eq. (6)-(7) as ``A q'' = b + B F`` and the velocity Jacobian of E,
+    plus ``params`` (SI units; the stopping criterion's threshold and the time limit are
+    ``simulate_double``'s defaults).  The force law is the single model's (the same
+    functions of :mod:`granlib.forces`)."""
+    import inspect
+
+    model = DoublePendulum() if model is None else model
+    if not isinstance(model, DoublePendulum):
+        raise ParameterError("model must be a DoublePendulum record")
+    c = model.coefficients
+    defaults = inspect.signature(simulate_double).parameters
+    from .events import MLCP_TOL, VELOCITY_TOL
+    params = {"m1": model.m1, "m2": model.m2, "L1": model.L1, "L2": model.L2, "d_c": model.d_c,
+              "rho": model.rho, "g": model.g, "resistance": bool(model.resistance),
+              "beta": c.beta, "eta_h": c.eta_h, "eta_vp": c.eta_v_plunge,
+              "lam_p": c.lambda_plunge, "eta_vw": c.eta_v_withdraw, "lam_w": c.lambda_withdraw,
+              "surface_tol": _surface_tol(), "threshold": defaults["threshold"].default,
+              "t_max": defaults["t_max"].default, "max_switches": defaults["max_switches"].default,
+              "mlcp_tol": MLCP_TOL, "velocity_tol": VELOCITY_TOL, "step": PAGE_STEP,
+              "q10_range": PAGE_Q10_RANGE, "q20_range": PAGE_Q20_RANGE,
+              "rate_range": PAGE_RATE_RANGE}
+    body = "\n".join(_js_function(*f) for f in _double_equations())
+    return ("// Generated by granlib.explore.double_model_js from granlib/derivation.py "
+            "(sympy's\n// JavaScript printer) -- do not edit.\n"
+            "window.GranlibDoubleModel = {\n"
+            f"  params: {json.dumps(params)},\n{body}\n}};\n")
+
+
 _FORCE_ARGS = ["sgn_x", "v_x", "v_z", "z_tip", "tan_q", "cos_q", "d_c", "rho", "g", "beta",
                "eta_h", "eta_vp", "lam_p", "eta_vw", "lam_w"]
 
@@ -450,6 +519,12 @@ def _paper_rate_zero():
     return PAPER_RATE_ZERO
 
 
+def model_js() -> str:
+    """The models the page simulates: :func:`single_model_js` then :func:`double_model_js`
+    (the paper's parameters)."""
+    return single_model_js() + double_model_js()
+
+
 # ------------------------------------------------------------------------------------------
 # the page
 # ------------------------------------------------------------------------------------------
@@ -486,7 +561,7 @@ def page_html(data: dict, model_js: str, static: str = "../_static") -> str:
         (:func:`single_curves` of the paper's cases), ``double`` (:func:`double_grid`) and
         ``paper_double`` (the paper's double-pendulum rate pairs).
     model_js : str
-        :func:`single_model_js`.
+        The generated models, :func:`model_js`.
     static : str
         URL of the book's ``_static`` folder relative to the page.
 

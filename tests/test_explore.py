@@ -25,7 +25,8 @@ import sympy as sp
 from granlib import _generated as gen
 from granlib import explore, forces
 from granlib.double import simulate_double
-from granlib.params import ParameterError
+from granlib.double import validate_impact as validate_double_impact
+from granlib.params import DoublePendulum, ParameterError
 from granlib.single import simulate_single
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -130,6 +131,28 @@ def test_generated_model_is_the_library_model():
                                    atol=1e-15)
 
 
+def test_generated_double_model_is_the_library_model():
+    rng = random.Random(13)
+    f = _lambdas(explore._double_equations())
+    for _ in range(30):
+        y = (rng.uniform(-1.2, 1.5), rng.uniform(-1.2, 1.5), rng.uniform(-8, 8),
+             rng.uniform(-8, 8))
+        lengths = (0.3, 0.5, rng.uniform(0.5, 1.5), rng.uniform(0.3, 1.3))
+        np.testing.assert_allclose(f["kinematics"][1](*y, *lengths),
+                                   gen.double_kinematics(*y, *lengths), rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(f["velocity_jacobian"][1](*y, *lengths),
+                                   gen.double_velocity_jacobian(*y, *lengths), rtol=1e-12,
+                                   atol=1e-14)
+        pars = (1.0, 1.0, 0.3, 0.5, lengths[2], lengths[3], 9.8)
+        np.testing.assert_allclose(f["dynamics"][1](*y, *pars), gen.double_dynamics(*y, *pars),
+                                   rtol=1e-12, atol=1e-14)
+    js = explore.double_model_js()
+    for name in ("kinematics", "dynamics", "velocity_jacobian"):
+        assert re.search(rf"^  {name}: function \(", js, re.M), name
+    params = json.loads(re.search(r"params: (\{.*\}),", js).group(1))
+    assert params["threshold"] == 2e-3 and params["t_max"] == 1.0 and params["L1"] == 0.3
+
+
 @pytest.mark.parametrize("sgn_z, name", [(1.0, "force_plunging"), (-1.0, "force_withdrawing"),
                                          (0.0, "force_level")])
 def test_generated_force_law_is_resistance_force(sgn_z, name):
@@ -192,7 +215,8 @@ def test_default_parameters_meet_the_issue():
     ("single_rate_range", [-3.0, 0.5], r"single_rate_range must lie in \[-20, -0.01\]"),
     ("single_rate_count", 500, r"single_rate_count must be .*\[2, 200\]"),
     ("double_rate_count", 1, r"double_rate_count must be .*\[2, 60\]"),
-    ("double_q10", 90.0, r"double_q10 must lie in \[1, 89\] deg"),
+    ("double_q10", 90.0, r"double_q10 must lie in \[30, 85\] deg"),
+    ("double_rate_range", [-12.0, -1.0], r"double_rate_range must lie in \[-10, 5\] rad/s"),
     ("curve_samples", 2.5, r"curve_samples must be an integer in \[20, 400\]"),
     ("jobs", 0, r"jobs must be an integer in \[1, 64\]"),
     ("colour", "red", "unknown parameter 'colour'"),
@@ -354,6 +378,7 @@ def test_single_sliders_show_granlib_stopping_times(explore_page):
     shown_t = float(re.search(r"t = ([0-9.]+) s", title).group(1))
     step = float(page.evaluate("() => document.getElementById('single-time').step"))
     assert rod_mid != rod_end and abs(shown_t - 0.1) <= step + 5e-4, (title, step)
+    page.evaluate("() => { document.activeElement.blur(); window.scrollTo(0, 0); }")
     page.screenshot(path=str(shots / "explore-single-1280.png"), full_page=True)
     assert not problems, problems
 
@@ -395,32 +420,98 @@ def test_page_simulation_agrees_with_granlib_everywhere(explore_page):
 
 
 @browser_only
+def test_double_page_simulation_agrees_with_granlib_everywhere(explore_page):
+    """The double pendulum simulated in the page: a quarter of the grid's points against the
+    build's exact values (stopping time, stop kind), and cases of other angles and rates over
+    the sliders' extent against granlib run here (stopping time, stop kind, the regimes)."""
+    page, problems, _, _ = explore_page
+    grid = page.evaluate("""() => { const g = window.granlibExplore.data.double;
+        const out = [];
+        g.dq20.forEach((b, i) => g.dq10.forEach((a, j) => {
+            // every other point each way (a quarter of the grid: some 50 ms a case)
+            if (g.no_impact[i][j] || i % 2 || j % 2) return;
+            const r = window.granlibExplore.simulateDouble(g.q10, g.q20, a, b);
+            out.push([g.t_stop[i][j], r.tStop, g.stop[i][j], r.stop]);
+        }));
+        return out; }""")
+    assert len(grid) >= 13 * 13
+    worst = 0.0
+    for build, page_time, build_stop, page_stop in grid:
+        assert build_stop == page_stop and (build is None) == (page_time is None)
+        if build is not None:
+            worst = max(worst, abs(build - page_time))
+    assert worst <= TIME_TOL, worst
+    rng = random.Random(5)
+    cases = []
+    while len(cases) < 20:
+        case = (round(rng.uniform(*explore.PAGE_Q10_RANGE), 2),
+                round(rng.uniform(*explore.PAGE_Q20_RANGE), 2),
+                round(rng.uniform(*explore.PAGE_RATE_RANGE), 3),
+                round(rng.uniform(*explore.PAGE_RATE_RANGE), 3))
+        try:
+            validate_double_impact(*case, DoublePendulum())
+        except ParameterError:
+            continue
+        cases.append(case)
+    shown = page.evaluate("cases => cases.map(c => { const r = window.granlibExplore"
+                          ".simulateDouble(...c); return [r.tStop, r.stop, "
+                          "r.phases.map(p => p.regime)]; })", cases)
+    for case, (t, stop, regimes) in zip(cases, shown, strict=True):
+        r = simulate_double(*case)
+        assert (t is None) == (r.stopping_time is None), case
+        if t is not None:
+            assert abs(t - r.stopping_time) <= TIME_TOL, (case, t, r.stopping_time)
+        assert explore.STOP_KINDS[stop] == explore.STOP_KINDS[explore._stop_code(r)], case
+        assert regimes == [p.regime for p in r.phases], (case, regimes)
+    assert not problems, problems
+
+
+@browser_only
 def test_double_sliders_and_map_show_granlib_cases(explore_page):
     page, problems, _, shots = explore_page
     g = page.evaluate("() => window.granlibExplore.data.double")
-    before = _trace(page, "double-dq", 0)
+    assert float(page.input_value("#double-q10")) == g["q10"]
+    before = _trace(page, "double-dq", -1)
     for a, b in ((g["dq10"][2], g["dq20"][20]), (g["dq10"][-1], g["dq20"][0])):
         _set(page, "double-dq10", a)
         _set(page, "double-dq20", b)
         r = simulate_double(g["q10"], g["q20"], a, b)
         shown = _seconds(_text(page, "double-t-stop"))
         assert abs(shown - r.stopping_time) <= TIME_TOL, (a, b, shown, r.stopping_time)
+        build = _seconds(_text(page, "double-t-stop-granlib"))
+        assert abs(build - r.stopping_time) <= 1e-9, (a, b, build, r.stopping_time)
         assert _text(page, "double-stop-kind") == r.extras["stop_kind"]
         regimes = page.evaluate("() => Array.from(document.querySelectorAll("
                                 "'#double-timeline span')).map(s => s.dataset.regime)")
         assert regimes == [p.regime for p in r.phases]
-        after = _trace(page, "double-dq", 0)
+        # granlib's exact curves drawn under the page's on a grid point
+        assert page.evaluate("() => document.getElementById('double-q').data.length") == 4
+        after = _trace(page, "double-dq", -1)
         assert after != before
         before = after
-    # a value between grid points snaps to the nearest grid point
-    _set(page, "double-dq10", g["dq10"][3] + 0.3 * (g["dq10"][4] - g["dq10"][3]))
-    assert float(page.input_value("#double-dq10-value").replace("−", "-")) == g["dq10"][3]
+    # another case, between grid points and at other angles: simulated in the page only
+    case = (62.5, 31.0, -3.37, -1.91)
+    for ident, value in zip(("double-q10", "double-q20", "double-dq10", "double-dq20"), case,
+                            strict=True):
+        _set(page, ident, value)
+    r = simulate_double(*case)
+    assert page.get_attribute("#double-readout", "data-on-grid") == "no"
+    shown = _seconds(_text(page, "double-t-stop"))
+    assert (shown is None) == (r.stopping_time is None)
+    assert shown is None or abs(shown - r.stopping_time) <= TIME_TOL, (shown, r.stopping_time)
+    assert page.evaluate("() => document.getElementById('double-q').data.length") == 2
+    # rates that lift the tip: no impact, said so
+    _set(page, "double-dq10", 3.0)
+    _set(page, "double-dq20", 3.0)
+    assert _text(page, "double-stop-kind") == "no impact"
+    _set(page, "double-dq10", -4.0)
+    _set(page, "double-dq20", -2.0)
     # the time slider moves the drawing
     drawing_title = "() => document.getElementById('double-drawing').layout.title.text"
     title = page.evaluate(drawing_title)
-    _set(page, "double-time", 10)
+    _set(page, "double-time", 0.05)
     assert page.evaluate(drawing_title) != title
-    # a click on a cell of the map loads that case
+    # a click on a cell of the map loads that case (at the map's angles)
     a, b = g["dq10"][5], g["dq20"][17]
     page.locator("#double-map").scroll_into_view_if_needed()
     x, y = page.evaluate("""([a, b]) => { const gd = document.getElementById('double-map');
@@ -432,11 +523,15 @@ def test_double_sliders_and_map_show_granlib_cases(explore_page):
     page.wait_for_function("([a, b]) => Math.abs(+document.getElementById('double-dq10').value"
                            " - a) < 1e-9 && Math.abs(+document.getElementById('double-dq20')"
                            ".value - b) < 1e-9", arg=[a, b], timeout=5_000)
+    assert float(page.input_value("#double-q10")) == g["q10"]
+    assert float(page.input_value("#double-q20")) == g["q20"]
     r = simulate_double(g["q10"], g["q20"], a, b)
     assert abs(_seconds(_text(page, "double-t-stop")) - r.stopping_time) <= TIME_TOL
+    assert abs(_seconds(_text(page, "double-t-stop-granlib")) - r.stopping_time) <= 1e-9
     marker = page.evaluate("() => { const d = document.getElementById('double-map').data[1];"
                            " return [d.x[0], d.y[0]]; }")
     assert marker == [a, b]
+    page.evaluate("() => { document.activeElement.blur(); window.scrollTo(0, 0); }")
     page.screenshot(path=str(shots / "explore-map-click-1280.png"), full_page=True)
     assert not problems, problems
 
@@ -467,6 +562,8 @@ def test_page_is_light_local_and_fits_a_phone(explore_page):
         if (document.documentElement.scrollWidth > window.innerWidth + 1) out.push('page');
         return out; }""")
     assert not wide, f"wider than the column at 400 px: {wide}"
+    page.evaluate("() => { document.activeElement.blur(); window.scrollTo(0, 0); }")
+    page.wait_for_timeout(300)
     page.screenshot(path=str(shots / "explore-interactive-400.png"), full_page=True)
     page.set_viewport_size({"width": 1280, "height": 900})
     assert not problems, problems

@@ -163,7 +163,302 @@
             phases: phases, end: t};
   }
 
-  const api = {simulateSingle: simulateSingle, stopKind: stopKind};
+  // ---------------------------------------------------------------------------------------
+  // the double pendulum, simulated in the page: granlib.events.run_regimes (the exact,
+  // event-driven regimes free / sliding / stick, the MLCP at each switch) with the regime's
+  // right-hand side integrated by RK4 at a fixed step and each end located by re-stepping
+  // ---------------------------------------------------------------------------------------
+
+  const DM = window.GranlibDoubleModel;
+  const DP = DM ? DM.params : null;
+
+  function solve2(a11, a12, a21, a22, r1, r2) {
+    const det = a11 * a22 - a12 * a21;
+    return [(r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det];
+  }
+
+  /** granlib.double.regime_terms: everything a regime needs at state y. */
+  function regimeTerms(y, q10, q20, mx, mz) {
+    const [q1, q2, dq1, dq2] = y;
+    const [a11, a12, a21, a22, b1, b2, B11, B12, B21, B22] = DM.dynamics(
+      q1, q2, dq1, dq2, DP.m1, DP.m2, DP.L1, DP.L2, q10, q20, DP.g);
+    const [J11, J12, J21, J22, jdx, jdz] = DM.velocity_jacobian(q1, q2, dq1, dq2, DP.L1, DP.L2,
+                                                                 q10, q20);
+    const k = DM.kinematics(q1, q2, dq1, dq2, DP.L1, DP.L2, q10, q20);
+    const z = k[0], vx = k[2], vz = k[3];
+    const [u1, u2] = solve2(a11, a12, a21, a22, b1, b2);
+    const [m11, m21] = solve2(a11, a12, a21, a22, B11, B21);
+    const [m12, m22] = solve2(a11, a12, a21, a22, B12, B22);
+    const a0x = J11 * u1 + J12 * u2 + jdx, a0z = J21 * u1 + J22 * u2 + jdz;
+    const w11 = J11 * m11 + J12 * m21, w12 = J11 * m12 + J12 * m22;
+    const w21 = J21 * m11 + J22 * m21, w22 = J21 * m12 + J22 * m22;
+    let fx = 0, fz = 0;
+    if (DP.resistance && z > 0) {
+      const law = mz > 0 ? M.force_plunging : (mz < 0 ? M.force_withdrawing : M.force_level);
+      [fx, fz] = law(mx, vx, vz, z, Math.tan(q2), Math.cos(q2), DP.d_c, DP.rho, DP.g, DP.beta,
+                     DP.eta_h, DP.eta_vp, DP.lam_p, DP.eta_vw, DP.lam_w);
+    }
+    if (mx === 0 && mz === 0) [fx, fz] = solve2(w11, w12, w21, w22, -a0x, -a0z);
+    else if (mx === 0) fx = -(a0x + w12 * fz) / w11;
+    else if (mz === 0) fz = -(a0z + w21 * fx) / w22;
+    let sx = 0, sp = 0, sw = 0;
+    if (DP.resistance && z > 0) {
+      const c = Math.cos(q2);
+      sx = M.static_bounds(z, c, DP.d_c, DP.rho, DP.g, DP.eta_h, DP.eta_vp, DP.lam_p)[0];
+      sp = M.static_bounds(z, c, DP.d_c, DP.rho, DP.g, DP.eta_h, DP.eta_vp, DP.lam_p)[1];
+      sw = M.static_bounds(z, c, DP.d_c, DP.rho, DP.g, DP.eta_h, DP.eta_vw, DP.lam_w)[1];
+    }
+    return {u: [u1, u2], m: [m11, m12, m21, m22], a0: [a0x, a0z], W: [[w11, w12], [w21, w22]],
+            F: [fx, fz], sx: sx, sp: sp, sw: sw, V: [vx, vz], z: z,
+            A: [[a11, a12], [a21, a22]], J: [[J11, J12], [J21, J22]]};
+  }
+
+  function regimeRate(y, q10, q20, mx, mz) {
+    const r = regimeTerms(y, q10, q20, mx, mz);
+    return [y[2], y[3], r.u[0] + r.m[0] * r.F[0] + r.m[1] * r.F[1],
+            r.u[1] + r.m[2] * r.F[0] + r.m[3] * r.F[1]];
+  }
+
+  function rk4Double(y, h, q10, q20, mx, mz) {
+    const k1 = regimeRate(y, q10, q20, mx, mz);
+    const y2 = y.map((v, i) => v + 0.5 * h * k1[i]);
+    const k2 = regimeRate(y2, q10, q20, mx, mz);
+    const y3 = y.map((v, i) => v + 0.5 * h * k2[i]);
+    const k3 = regimeRate(y3, q10, q20, mx, mz);
+    const y4 = y.map((v, i) => v + h * k3[i]);
+    const k4 = regimeRate(y4, q10, q20, mx, mz);
+    return y.map((v, i) => v + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]));
+  }
+
+  /** 2-norm condition number of a 1 x 1 or 2 x 2 matrix (numpy.linalg.cond). */
+  function cond(A) {
+    if (A.length === 1) return A[0][0] === 0 ? Infinity : 1;
+    const [[a, b], [c, d]] = A;
+    const s = a * a + b * b + c * c + d * d, det = Math.abs(a * d - b * c);
+    const root = Math.sqrt(Math.max(s * s - 4 * det * det, 0));
+    const big = Math.sqrt((s + root) / 2), small = Math.sqrt(Math.max((s - root) / 2, 0));
+    return small === 0 ? Infinity : big / small;
+  }
+
+  function solveSmall(A, r) {
+    if (A.length === 1) return [r[0] / A[0][0]];
+    return solve2(A[0][0], A[0][1], A[1][0], A[1][1], r[0], r[1]);
+  }
+
+  /** granlib.events.mlcp: the new modes of the components in `zero` (velocity 0 at y). */
+  function mlcp(y, q10, q20, modes, zero) {
+    zero = zero.slice().sort();
+    const probe = [0, 1].map(c => zero.includes(c) ? 1 : modes[c]);
+    const r = regimeTerms(y, q10, q20, probe[0], probe[1]);
+    const a0 = r.a0, W = r.W;
+    const lo = [-r.sx, -r.sp], hi = [r.sx, r.sw];
+    const Fk = [0, 1].map(c => zero.includes(c) ? 0 : r.F[c]);
+    const accK = [0, 1].map(i => a0[i] + W[i][0] * Fk[0] + W[i][1] * Fk[1]);
+    const span = [0, 1].map(c => Math.max(Math.abs(hi[c] - lo[c]), 1e-300));
+    const choices = zero.length === 1 ? [[1], [-1], [0]]
+      : [[1, 1], [1, -1], [1, 0], [-1, 1], [-1, -1], [-1, 0], [0, 1], [0, -1], [0, 0]];
+    let best = null, bestViolation = Infinity;
+    for (const choice of choices) {
+      const F = Fk.slice();
+      const fixed = zero.filter((c, k) => choice[k] !== 0);
+      const held = zero.filter((c, k) => choice[k] === 0);
+      for (const c of fixed) F[c] = choice[zero.indexOf(c)] > 0 ? lo[c] : hi[c];
+      if (held.length) {
+        const Whh = held.map(i => held.map(j => W[i][j]));
+        if (cond(Whh) > 1e10) continue;
+        const rhs = held.map(i => -(accK[i] + fixed.reduce((acc, j) => acc + W[i][j] * F[j], 0)));
+        solveSmall(Whh, rhs).forEach((v, k) => { F[held[k]] = v; });
+      }
+      const acc = [0, 1].map(i => accK[i] + zero.reduce((a, j) => a + W[i][j] * F[j], 0));
+      const scale = [0, 1].map(i => Math.abs(a0[i]) + Math.abs(W[i][0]) * Math.abs(F[0])
+                                    + Math.abs(W[i][1]) * Math.abs(F[1]) + 1e-300);
+      let violation = 0;
+      zero.forEach((c, k) => {
+        const m = choice[k];
+        if (m > 0) violation = Math.max(violation, -acc[c] / scale[c]);
+        else if (m < 0) violation = Math.max(violation, acc[c] / scale[c]);
+        else violation = Math.max(violation, (lo[c] - F[c]) / span[c], (F[c] - hi[c]) / span[c]);
+      });
+      if (violation < bestViolation - DP.mlcp_tol) { best = choice; bestViolation = violation; }
+    }
+    const out = modes.slice();
+    zero.forEach((c, k) => { out[c] = best[k]; });
+    return out;
+  }
+
+  /** granlib.events.project: the held velocity components set exactly to zero. */
+  function project(y, q10, q20, modes) {
+    const held = [0, 1].filter(c => modes[c] === 0);
+    if (!held.length) return y;
+    const r = regimeTerms(y, q10, q20, 1, 1);
+    const A = r.A, J = held.map(c => r.J[c]);
+    const dq = [y[2], y[3]];
+    // M^-1 J^T, one column per held component
+    const cols = J.map(row => solve2(A[0][0], A[0][1], A[1][0], A[1][1], row[0], row[1]));
+    const S = J.map(row => cols.map(col => row[0] * col[0] + row[1] * col[1]));
+    const Jdq = J.map(row => row[0] * dq[0] + row[1] * dq[1]);
+    const lam = solveSmall(S, Jdq);
+    const corr = [0, 1].map(i => cols.reduce((acc, col, k) => acc + col[i] * lam[k], 0));
+    return [y[0], y[1], dq[0] - corr[0], dq[1] - corr[1]];
+  }
+
+  /** Terminal end functions of the regime `modes` (each positive inside it) and labels. */
+  function regimeEnds(y, q10, q20, modes) {
+    const r = regimeTerms(y, q10, q20, modes[0], modes[1]);
+    const g = [], labels = [];
+    for (let c = 0; c < 2; c++) {
+      if (modes[c] !== 0) {
+        g.push(modes[c] * r.V[c] + DP.velocity_tol); labels.push(["velocity", c]);
+      } else {
+        g.push(r.F[c] + (c === 0 ? r.sx : r.sp)); labels.push(["exit", c, -1]);
+        g.push((c === 0 ? r.sx : r.sw) - r.F[c]); labels.push(["exit", c, 1]);
+      }
+    }
+    g.push(r.z + DP.surface_tol * (DP.L1 + DP.L2)); labels.push(["leave"]);
+    return {g: g, labels: labels};
+  }
+
+  function levels(y) {
+    const th = DP.threshold;
+    return [y[2] - th, y[2] + th, y[3] - th, y[3] + th];
+  }
+
+  /** Step size in (0, h] at which f(rk4 step) crosses zero, f(0) = fa and f(h) = fb on
+   * opposite sides (regula falsi, Illinois); returns the end on fb's side. */
+  function locateDouble(y, h, q10, q20, modes, f, fa, fb) {
+    let a = 0, b = h, side = 0;
+    const sa = Math.sign(fa);
+    for (let i = 0; i < 200 && b - a > 1e-16; i++) {
+      const s = (a * fb - b * fa) / (fb - fa);
+      const c = Math.min(Math.max(s, a + 1e-3 * (b - a)), b - 1e-3 * (b - a));
+      const fc = f(rk4Double(y, c, q10, q20, modes[0], modes[1]));
+      if (Math.sign(fc) === sa && fc !== 0) {
+        a = c; fa = fc;
+        if (side === -1) fb /= 2;
+        side = -1;
+      } else {
+        b = c; fb = fc;
+        if (side === 1) fa /= 2;
+        side = 1;
+      }
+      if (fc === 0) break;
+    }
+    return b;
+  }
+
+  const STATUS_STOP = 0, STATUS_TMAX = 1, STATUS_LEFT = 2, STATUS_SWITCHES = 3;
+
+  /** The double pendulum from impact to the paper's stopping time (granlib.double
+   * .simulate_double, method "events", each regime integrated here with RK4 at step h).
+   * Returns {status, tStop, stop (code of granlib.explore.STOP_KINDS), t, q1, q2 (deg), dq1,
+   * dq2, phases [{regime, start, end}]}. */
+  function simulateDouble(q10Deg, q20Deg, dq10, dq20, h, every) {
+    h = h || DP.step;
+    every = every || 5;
+    const q10 = q10Deg * DEG, q20 = q20Deg * DEG;
+    let y = [q10, q20, dq10, dq20], t = 0;
+    const k0 = DM.kinematics(y[0], y[1], y[2], y[3], DP.L1, DP.L2, q10, q20);
+    let modes = [Math.sign(k0[2]), Math.sign(k0[3])];
+    const zero0 = [0, 1].filter(c => modes[c] === 0);
+    if (zero0.length) modes = mlcp(y, q10, q20, modes, zero0);
+    const out = {t: [0], q1: [y[0] / DEG], q2: [y[1] / DEG], dq1: [y[2]], dq2: [y[3]], phases: []};
+    const record = (tt, yy) => {
+      out.t.push(tt); out.q1.push(yy[0] / DEG); out.q2.push(yy[1] / DEG);
+      out.dq1.push(yy[2]); out.dq2.push(yy[3]);
+    };
+    const inside = yy => Math.max(Math.abs(yy[2]), Math.abs(yy[3])) <= DP.threshold * (1 + 1e-9);
+    let status = null, tStop = null, yStop = null, switches = 0;
+    const regimeName = m => REGIME_NAME[(m[0] === 0 ? 2 : 0) + (m[1] === 0 ? 1 : 0)];
+    while (status === null) {
+      if (modes[0] === 0 && modes[1] === 0) {
+        out.phases.push({regime: "stick", start: t, end: DP.t_max});
+        tStop = t; yStop = y; status = STATUS_STOP;
+        break;
+      }
+      if (switches >= DP.max_switches) { status = STATUS_SWITCHES; break; }
+      y = project(y, q10, q20, modes);
+      const start = t;
+      if (inside(y)) { tStop = t; yStop = y; status = STATUS_STOP;
+                       out.phases.push({regime: regimeName(modes), start: t, end: t}); break; }
+      let ends = regimeEnds(y, q10, q20, modes), lv = levels(y);
+      const nMax = Math.max(1, Math.ceil((DP.t_max - t) / h * (1 - 1e-12)));
+      const t0 = t;
+      let fired = null, yEnd = null, tEnd = null;
+      for (let i = 0; i < nMax && fired === null && status === null; i++) {
+        const last = i === nMax - 1;
+        const hi = last ? DP.t_max - t : h;
+        const yNew = rk4Double(y, hi, q10, q20, modes[0], modes[1]);
+        const endsNew = regimeEnds(yNew, q10, q20, modes), lvNew = levels(yNew);
+        // the first terminal end within the step
+        let sEnd = Infinity, which = -1;
+        for (let j = 0; j < ends.g.length; j++) {
+          if (ends.g[j] >= 0 && endsNew.g[j] <= 0 && !(ends.g[j] === 0 && endsNew.g[j] === 0)) {
+            const sj = locateDouble(y, hi, q10, q20, modes,
+                                    yy => regimeEnds(yy, q10, q20, modes).g[j],
+                                    ends.g[j], endsNew.g[j]);
+            if (sj < sEnd) { sEnd = sj; which = j; }
+          }
+        }
+        // the stopping criterion, checked where a rate crosses a level (before that end)
+        let sStop = Infinity;
+        for (let j = 0; j < 4; j++) {
+          if ((lv[j] > 0) !== (lvNew[j] > 0)) {
+            const sj = locateDouble(y, hi, q10, q20, modes, yy => levels(yy)[j], lv[j], lvNew[j]);
+            if (sj < sStop && sj <= sEnd && inside(rk4Double(y, sj, q10, q20, modes[0], modes[1])))
+              sStop = sj;
+          }
+        }
+        if (sStop < Infinity) {
+          yStop = rk4Double(y, sStop, q10, q20, modes[0], modes[1]);
+          tStop = t + sStop;
+          record(tStop, yStop);
+          out.phases.push({regime: regimeName(modes), start: start, end: tStop});
+          status = STATUS_STOP;
+          break;
+        }
+        if (which >= 0) {
+          yEnd = rk4Double(y, sEnd, q10, q20, modes[0], modes[1]);
+          tEnd = t + sEnd;
+          fired = ends.labels[which];
+          break;
+        }
+        y = yNew; ends = endsNew; lv = lvNew;
+        t = last ? DP.t_max : t0 + (i + 1) * h;
+        if ((i + 1) % every === 0) record(t, y);
+      }
+      if (status !== null) break;
+      if (fired === null) {   // t_max
+        record(t, y);
+        out.phases.push({regime: regimeName(modes), start: start, end: t});
+        status = STATUS_TMAX;
+        break;
+      }
+      record(tEnd, yEnd);
+      out.phases.push({regime: regimeName(modes), start: start, end: tEnd});
+      t = tEnd; y = yEnd;
+      if (fired[0] === "leave") { status = STATUS_LEFT; break; }
+      // the switch (granlib.events._switch)
+      const zero = new Set();
+      if (fired[0] === "velocity") { modes[fired[1]] = 0; zero.add(fired[1]); }
+      else modes[fired[1]] = fired[2] > 0 ? -1 : 1;
+      [0, 1].forEach(c => { if (modes[c] === 0) zero.add(c); });
+      if (zero.size) modes = mlcp(y, q10, q20, modes, Array.from(zero));
+      switches += 1;
+    }
+    let stop = status === STATUS_LEFT ? 2 : (status === STATUS_TMAX ? 3 : 4);
+    if (status === STATUS_STOP) {
+      const still = [yStop[0], yStop[1], 0, 0];
+      const m = mlcp(still, q10, q20, [0, 0], [0, 1]);
+      stop = (m[0] === 0 && m[1] === 0) ? 1 : 0;
+    }
+    out.status = status; out.tStop = status === STATUS_STOP ? tStop : null; out.stop = stop;
+    out.end = out.t[out.t.length - 1];
+    return out;
+  }
+  const REGIME_NAME = ["free", "sliding z", "sliding x", "stick"];
+
+  const api = {simulateSingle: simulateSingle, stopKind: stopKind,
+               simulateDouble: DM ? simulateDouble : null};
   window.granlibExplore = api;
   if (typeof document === "undefined") return;   // loaded outside a page (no figures)
 
@@ -419,17 +714,15 @@
   function buildDouble(box, mapBox, data, curvesOf) {
     const g = data.double;
     const n1 = g.dq10.length, n2 = g.dq20.length;
-    const start = data.paper_double.length ? data.paper_double[0] : [g.dq10[0], g.dq20[0]];
-    const i0 = nearestIndex(g.dq20, start[1]), j0 = nearestIndex(g.dq10, start[0]);
-    const c1 = control("double-dq10", "impact rate q̇₁₀", g.dq10[0], g.dq10[n1 - 1],
-                       g.dq10[1] - g.dq10[0], g.dq10[j0], "rad/s");
-    const c2 = control("double-dq20", "impact rate q̇₂₀", g.dq20[0], g.dq20[n2 - 1],
-                       g.dq20[1] - g.dq20[0], g.dq20[i0], "rad/s");
-    const state = {i: i0, j: j0, curves: null, t: null};
-    const tOf = k => state.t ? state.t[Math.round(k)] : 0;
-    const ct = control("double-time", "time t", 0, g.samples - 1, 1, g.samples - 1, "s",
-                       k => tOf(k).toFixed(4),
-                       v => state.t ? nearestIndex(state.t, v) : 0);
+    const first = data.paper_double.length ? data.paper_double[0] : [g.dq10[0], g.dq20[0]];
+    const [rMin, rMax] = DP.rate_range;
+    const ca1 = control("double-q10", "impact angle q₁₀", DP.q10_range[0], DP.q10_range[1], 0.1,
+                        g.q10, "°");
+    const ca2 = control("double-q20", "impact angle q₂₀", DP.q20_range[0], DP.q20_range[1], 0.1,
+                        g.q20, "°");
+    const c1 = control("double-dq10", "impact rate q̇₁₀", rMin, rMax, 0.01, first[0], "rad/s");
+    const c2 = control("double-dq20", "impact rate q̇₂₀", rMin, rMax, 0.01, first[1], "rad/s");
+    const ct = control("double-time", "time t", 0, 1, 0.001, 0, "s", v => (+v).toFixed(4));
     const readout = el("div", {class: "explore-readout", id: "double-readout"});
     const timeline = el("div", {class: "explore-timeline", id: "double-timeline"});
     const legend = el("div", {class: "explore-legend"}, REGIMES.map(([name, colour]) =>
@@ -439,93 +732,144 @@
     const figDraw = el("div", {class: "explore-plot explore-drawing", id: "double-drawing"});
     const figMap = el("div", {class: "explore-plot explore-map", id: "double-map"});
     box.replaceChildren(
-      el("div", {class: "explore-controls"}, [c1.row, c2.row]), readout, timeline, legend,
-      el("div", {class: "explore-figures"}, [figQ, figDq]),
+      el("div", {class: "explore-controls"}, [ca1.row, ca2.row, c1.row, c2.row]), readout,
+      timeline, legend, el("div", {class: "explore-figures"}, [figQ, figDq]),
+      el("p", {class: "explore-hint", text: "Solid: this case, simulated in the page. On a " +
+        "point of the build's grid, granlib's exact curves (computed by the build) are drawn " +
+        "under them, dotted. The dotted green line marks the time of the drawing."}),
       el("div", {class: "explore-controls"}, [ct.row, playButton(ct, "double-play")]), figDraw);
     const hint = el("p", {class: "explore-hint", id: "double-map-hint"});
     mapBox.replaceChildren(figMap, hint);
 
-    const L1 = g.L1, L2 = g.L2;
-    const surface = L1 * Math.cos(g.q10 * DEG) + L2 * Math.cos(g.q20 * DEG);
+    const L1 = DP.L1, L2 = DP.L2;
+    const state = {run: null, grid: null};
 
-    function selected() { return [g.dq10[state.j], g.dq20[state.i]]; }
+    /** The build's grid cell of the current case, or null between grid points. */
+    function gridCell() {
+      if (Math.abs(ca1.value - g.q10) > 1e-9 || Math.abs(ca2.value - g.q20) > 1e-9) return null;
+      if (!isGridValue(g.dq10, c1.value) || !isGridValue(g.dq20, c2.value)) return null;
+      return [nearestIndex(g.dq20, c2.value), nearestIndex(g.dq10, c1.value)];
+    }
+
+    function surface() { return L1 * Math.cos(ca1.value * DEG) + L2 * Math.cos(ca2.value * DEG); }
 
     function drawChain() {
-      if (!state.curves) return;
-      const k = Math.round(ct.value);
-      const t = state.t[k];
-      const q1 = state.curves[0][k] * DEG, q2 = state.curves[1][k] * DEG;
+      const run = state.run;
+      if (!run) return;
+      const t = Math.min(ct.value, run.end);
+      const k = Math.max(0, run.t.findIndex(x => x >= t));
+      const q1 = run.q1[k] * DEG, q2 = run.q2[k] * DEG;
       const A = [L1 * Math.sin(q1), L1 * Math.cos(q1)];
       const tip = [A[0] + L2 * Math.sin(q2), A[1] + L2 * Math.cos(q2)];
-      Plotly.react(figDraw, chainTraces([[0, 0], A, tip], surface),
-                   drawingLayout(`the chain at t = ${t.toFixed(3)} s (sample ${k + 1} of ${g.samples})`,
-                                 L1 + L2, surface), CONFIG);
-      const mark = timeMarker(t);
+      Plotly.react(figDraw, chainTraces([[0, 0], A, tip], surface()),
+                   drawingLayout(`the chain at t = ${run.t[k].toFixed(3)} s`, L1 + L2, surface()),
+                   CONFIG);
+      const mark = timeMarker(run.t[k]);
       Plotly.relayout(figQ, {shapes: mark});
       Plotly.relayout(figDq, {shapes: mark});
     }
 
+    function noImpact() {
+      const q1 = ca1.value * DEG, q2 = ca2.value * DEG;
+      // granlib.double.validate_impact: the tip must move into the bed (dz_tip/dt > 0)
+      return !(DM.kinematics(q1, q2, c1.value, c2.value, L1, L2, q1, q2)[3] > 0);
+    }
+
     function update() {
-      state.j = nearestIndex(g.dq10, c1.value);
-      state.i = nearestIndex(g.dq20, c2.value);
-      const [a, b] = selected();
-      const i = state.i, j = state.j;
-      const tStop = g.t_stop[i][j], stop = g.stop[i][j];
-      const text = [el("p", {}, [el("strong", {text: "Stopping time (granlib's exact solution, computed by the build): "}),
-                                 el("span", {id: "double-t-stop", text: tStop === null ? "none"
-                                             : tStop.toFixed(9) + " s"}),
-                                 document.createTextNode(" — "),
-                                 el("span", {id: "double-stop-kind",
-                                             text: g.no_impact[i][j] ? "no impact"
-                                               : STOP_WORDS[stop]})]),
-                    el("p", {id: "double-case", text: `Case q̇₁₀ = ${num(a)} rad/s, q̇₂₀ = ${num(b)} rad/s ` +
-                      `(q₁₀ = ${num(g.q10)}°, q₂₀ = ${num(g.q20)}°), a point of the build's grid.`})];
-      readout.replaceChildren(...text);
-      if (g.no_impact[i][j]) {
-        state.curves = null;
-        timeline.replaceChildren(el("span", {class: "explore-none",
-          text: "These rates move the tip away from the bed: no impact."}));
+      const cell = gridCell();
+      const a = c1.value, b = c2.value;
+      const caseText = `Case q₁₀ = ${num(ca1.value)}°, q₂₀ = ${num(ca2.value)}°, ` +
+        `q̇₁₀ = ${num(a)} rad/s, q̇₂₀ = ${num(b)} rad/s`;
+      if (noImpact()) {
+        state.run = null;
+        readout.replaceChildren(
+          el("p", {}, [el("strong", {text: "Stopping time: "}),
+                       el("span", {id: "double-t-stop", text: "none"}),
+                       document.createTextNode(" — "),
+                       el("span", {id: "double-stop-kind", text: "no impact"})]),
+          el("p", {id: "double-case", text: caseText + ": these rates move the tip away " +
+                   "from the bed (no impact)."}));
+        timeline.replaceChildren(el("span", {class: "explore-none", text: "no impact"}));
         Plotly.react(figQ, [], layout("q₁(t), q₂(t)", "t (s)", "angle (°)"), CONFIG);
         Plotly.react(figDq, [], layout("q̇₁(t), q̇₂(t)", "t (s)", "rate (rad/s)"), CONFIG);
-        Plotly.react(figDraw, [], drawingLayout("no impact", L1 + L2, surface), CONFIG);
+        Plotly.react(figDraw, [], drawingLayout("no impact", L1 + L2, surface()), CONFIG);
         markMap();
         return;
       }
-      const curves = curvesOf(g.curve[i][j]);
-      const end = g.phases[i][j][g.phases[i][j].length - 1][0];
-      state.curves = curves;
-      state.t = curves[0].map((_, k) => end * k / (g.samples - 1));
-      ct.refresh();
-      // the regime timeline
-      let from = 0;
-      timeline.replaceChildren(...g.phases[i][j].map(([to, code]) => {
-        const share = 100 * Math.max(to - from, 0) / end;
-        const seg = el("span", {title: `${REGIMES[code][0]}: ${from.toFixed(4)}–${to.toFixed(4)} s`,
-                                "data-regime": REGIMES[code][0],
-                                style: `flex:0 0 ${share}%;background:${REGIMES[code][1]}`});
-        from = to;
-        return seg;
+      const run = simulateDouble(ca1.value, ca2.value, a, b);
+      state.run = run;
+      const lines = [el("p", {}, [el("strong", {text: "Stopping time (simulated in this page): "}),
+                                  el("span", {id: "double-t-stop", text: run.tStop === null
+                                              ? "none" : run.tStop.toFixed(9) + " s"}),
+                                  document.createTextNode(" — "),
+                                  el("span", {id: "double-stop-kind", text: STOP_WORDS[run.stop]})])];
+      let exact = null;
+      if (cell) {
+        const [i, j] = cell;
+        const tg = g.t_stop[i][j];
+        const diff = (tg === null || run.tStop === null) ? null : Math.abs(tg - run.tStop);
+        lines.push(el("p", {id: "double-grid-line"}, [
+          document.createTextNode("On the build's grid: granlib's exact solution gives "),
+          el("span", {id: "double-t-stop-granlib", text: tg === null ? "none"
+                      : tg.toFixed(9) + " s"}),
+          document.createTextNode(` (${STOP_WORDS[g.stop[i][j]]})` + (diff === null ? "."
+            : `; difference ${diff.toExponential(1)} s.`))]));
+        if (g.curve[i][j] !== null) {
+          const curves = curvesOf(g.curve[i][j]);
+          const end = g.phases[i][j][g.phases[i][j].length - 1][0];
+          exact = {t: curves[0].map((_, k) => end * k / (g.samples - 1)), curves: curves};
+        }
+      } else {
+        lines.push(el("p", {id: "double-grid-line", text: "Not a point of the build's grid " +
+          `(q₁₀ = ${num(g.q10)}°, q₂₀ = ${num(g.q20)}°, rates ${num(g.dq10[0])} to ` +
+          `${num(g.dq10[n1 - 1])} rad/s in steps of ${num(g.dq10[1] - g.dq10[0])}): ` +
+          "this case exists only in this page."}));
+      }
+      lines.push(el("p", {id: "double-case", text: caseText + "."}));
+      readout.replaceChildren(...lines);
+      readout.dataset.onGrid = cell ? "yes" : "no";
+      // the regime timeline, impact to the stop
+      const end = run.phases.length ? run.phases[run.phases.length - 1].end : 0;
+      const last = run.tStop === null ? run.end : run.tStop;
+      timeline.replaceChildren(...run.phases.map(ph => {
+        const to = Math.min(ph.end, last);
+        const code = REGIME_NAME.indexOf(ph.regime);
+        return el("span", {title: `${ph.regime}: ${ph.start.toFixed(4)}–${to.toFixed(4)} s`,
+                           "data-regime": ph.regime,
+                           style: `flex:0 0 ${100 * Math.max(to - ph.start, 0) / Math.max(last, end, 1e-300)}%;` +
+                                  `background:${REGIMES[code][1]}`});
       }));
-      const series = (k, name, colour) => ({x: state.t, y: curves[k], mode: "lines", name: name,
-                                            line: {color: colour, width: 2.2}});
-      Plotly.react(figQ, [series(0, "q₁", BLUE), series(1, "q₂", RED)],
+      const series = (key, name, colour) => ({x: run.t, y: run[key], mode: "lines", name: name,
+                                              line: {color: colour, width: 2.2}});
+      const under = (k, name, colour) => exact ? [{x: exact.t, y: exact.curves[k], mode: "lines",
+        name: name + " (granlib)", showlegend: false, hoverinfo: "skip",
+        line: {color: colour, width: 5, dash: "dot"}, opacity: 0.35}] : [];
+      Plotly.react(figQ, [...under(0, "q₁", BLUE), ...under(1, "q₂", RED),
+                          series("q1", "q₁", BLUE), series("q2", "q₂", RED)],
                    layout("q₁(t), q₂(t)", "t (s)", "angle (°)"), CONFIG);
-      Plotly.react(figDq, [series(2, "q̇₁", BLUE), series(3, "q̇₂", RED)],
+      Plotly.react(figDq, [...under(2, "q̇₁", BLUE), ...under(3, "q̇₂", RED),
+                           series("dq1", "q̇₁", BLUE), series("dq2", "q̇₂", RED)],
                    layout("q̇₁(t), q̇₂(t)", "t (s)", "rate (rad/s)"), CONFIG);
-      drawChain();
+      ct.range.max = run.end;
+      ct.range.step = run.end / 400;
+      ct.refresh();
+      if (ct.value > run.end) ct.set(run.end); else drawChain();
       markMap();
     }
 
     function markMap() {
-      const [a, b] = selected();
-      Plotly.restyle(figMap, {x: [[a]], y: [[b]]}, [1]);
-      const t = g.t_stop[state.i][state.j];
-      hint.textContent = `Shown in the double pendulum's figures: q̇₁₀ = ${num(a)}, ` +
-        `q̇₂₀ = ${num(b)} rad/s (stopping time ${t === null ? "none" : t.toFixed(6) + " s"}). ` +
-        "Click a cell to load another case.";
+      const cell = gridCell();
+      Plotly.restyle(figMap, {x: [cell ? [g.dq10[cell[1]]] : []],
+                              y: [cell ? [g.dq20[cell[0]]] : []]}, [1]);
+      const t = cell ? g.t_stop[cell[0]][cell[1]] : null;
+      hint.textContent = cell
+        ? `Shown in the double pendulum's figures: q̇₁₀ = ${num(g.dq10[cell[1]])}, ` +
+          `q̇₂₀ = ${num(g.dq20[cell[0]])} rad/s (granlib's stopping time ` +
+          `${t === null ? "none" : t.toFixed(6) + " s"}). Click a cell to load another case.`
+        : "The case shown above is not a cell of this map. Click a cell to load it.";
     }
 
-    // the map
+    // the map: the build's grid, granlib's exact stopping times
     const hover = g.t_stop.map((row, i) => row.map((t, j) => {
       const head = `q̇₁₀ = ${num(g.dq10[j])}, q̇₂₀ = ${num(g.dq20[i])} rad/s<br>`;
       if (g.no_impact[i][j]) return head + "no impact";
@@ -535,23 +879,28 @@
       {type: "heatmap", x: g.dq10, y: g.dq20, z: g.t_stop, text: hover, hoverinfo: "text",
        colorscale: "Viridis", hoverongaps: false,
        colorbar: {title: {text: "stopping time (s)", side: "right"}, thickness: 12}},
-      {type: "scatter", mode: "markers", x: [g.dq10[j0]], y: [g.dq20[i0]], hoverinfo: "skip",
+      {type: "scatter", mode: "markers", x: [], y: [], hoverinfo: "skip",
        marker: {symbol: "square-open", size: 14, color: "white", line: {width: 2}},
        showlegend: false}],
-      layout("stopping time over (q̇₁₀, q̇₂₀)", "q̇₁₀ (rad/s)", "q̇₂₀ (rad/s)",
+      layout(`stopping time over (q̇₁₀, q̇₂₀), q₁₀ = ${num(g.q10)}°, q₂₀ = ${num(g.q20)}°`,
+             "q̇₁₀ (rad/s)", "q̇₂₀ (rad/s)",
              {height: 360, showlegend: false, margin: {l: 56, r: 8, t: 34, b: 44}}), CONFIG)
       .then(() => {
         figMap.on("plotly_click", ev => {
           const p = ev.points.find(pt => pt.curveNumber === 0) || ev.points[0];
           if (!p) return;
-          c1.set(p.x);
+          loading = true;
+          ca1.set(g.q10); ca2.set(g.q20); c1.set(p.x);
+          loading = false;
           c2.set(p.y);
         });
       });
-    c1.onChange(update);
-    c2.onChange(update);
+    let loading = false;
+    const changed = () => { if (!loading) update(); };
+    [ca1, ca2, c1, c2].forEach(c => c.onChange(changed));
     ct.onChange(drawChain);
     update();
+    ct.set(state.run ? state.run.end : 0);
     return state;
   }
 
