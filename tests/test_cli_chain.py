@@ -518,8 +518,8 @@ def test_sweeps_of_other_models_are_refused_both_ways(tmp_path, earlier):
     with pytest.raises(ParameterError, match="it is a sweep of the chain"):
         sweep.run_sweep("double", {"dq10": "-3"}, out, jobs=1, resume=True)
     assert out.read_text() == earlier
-    sweep.run_sweep("double", {"dq10": "-3"}, out, jobs=1)
-    double = out.read_text()
+    double = ",".join(sweep.columns("double", "events", False)) + "\n"  # its header is enough
+    out.write_text(double)
     with pytest.raises(ParameterError, match="it is a sweep of the double pendulum"):
         sweep.run_sweep("chain", {"n": "2"}, out, jobs=1, resume=True)
     assert out.read_text() == double
