@@ -562,6 +562,12 @@ def test_page_is_light_local_and_fits_a_phone(explore_page):
         if (document.documentElement.scrollWidth > window.innerWidth + 1) out.push('page');
         return out; }""")
     assert not wide, f"wider than the column at 400 px: {wide}"
+    # every figure still drawn after the window narrowed (plotly's own `responsive` option
+    # collapsed some to zero height)
+    flat = page.evaluate("""() => Array.from(document.querySelectorAll(
+        '.granlib-explore .explore-plot')).filter(e => e.getBoundingClientRect().height < 100
+        || e.getBoundingClientRect().width < 200).map(e => e.id)""")
+    assert not flat, f"figures not drawn at 400 px: {flat}"
     page.evaluate("() => { document.activeElement.blur(); window.scrollTo(0, 0); }")
     page.wait_for_timeout(300)
     page.screenshot(path=str(shots / "explore-interactive-400.png"), full_page=True)

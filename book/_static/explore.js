@@ -471,7 +471,21 @@
                    ["stick", "#4e4e4e"]];
   const BLUE = "#1f77b4", RED = "#d62728", GREEN = "#2ca02c", GREY = "#9a9a9a";
   const BED = "rgba(194, 160, 110, 0.45)";
-  const CONFIG = {responsive: true, displayModeBar: false, scrollZoom: false};
+  // plotly's own `responsive` option collapses some plots to zero height when the window
+  // narrows (a page opened at 1280 px, then resized to 400 px): the page resizes them itself
+  const CONFIG = {responsive: false, displayModeBar: false, scrollZoom: false};
+  let resizeTimer = null;
+  function resizePlots() {
+    document.querySelectorAll(".granlib-explore .explore-plot").forEach(div => {
+      if (div._fullLayout) Plotly.Plots.resize(div);
+    });
+  }
+  if (typeof window.addEventListener === "function") {
+    window.addEventListener("resize", () => {
+      clearTimeout(resizeTimer);
+      resizeTimer = setTimeout(resizePlots, 100);
+    });
+  }
 
   function el(tag, attrs, children) {
     const e = document.createElement(tag);
