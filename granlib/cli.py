@@ -160,7 +160,8 @@ _CHAIN_SWEEP_DESCRIPTION = (
 
 
 def _add_chain_flags(parser, as_axes):
-    lists = "a list" if not as_axes else "a list, or lists separated by ';'"
+    lists = "n numbers, comma-separated" + ("; several such lists separated by ';'"
+                                             if as_axes else "")
     if as_axes:
         parser.add_argument("--n", dest="n", default=None, action=_Axis,
                             help=CHAIN_INPUTS["n"][1] + ": a value, a comma list or "
@@ -169,7 +170,7 @@ def _add_chain_flags(parser, as_axes):
         parser.add_argument("--n", dest="n", type=_number, default=None,
                             help=CHAIN_INPUTS["n"][1])
     for name, help_ in CHAIN_LISTS.items():
-        text = f"{help_}: {lists} of n numbers, comma-separated"
+        text = f"{help_}: {lists}"
         if as_axes:
             parser.add_argument(flag(name), dest=name, default=None, action=_Axis, help=text)
         else:
