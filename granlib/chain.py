@@ -390,7 +390,7 @@ def stop_summary(result, p, until_rest, failure=None) -> dict:
     """What "the chain stops" means, each reading of it, for an ``events`` run.
 
     ``stop_kind``
-        At the paper's stopping time (every |q_i'| below the threshold): ``"rest"`` or
+        At the paper's stopping time (every ``|q_i'|`` below the threshold): ``"rest"`` or
         ``"turning point"`` (:func:`stop_kind`); None when the criterion was not met.
     ``tip_rest_time``
         The first instant the sand holds the tip still (both components of V_E held, regime

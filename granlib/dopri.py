@@ -65,6 +65,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coefficients
 __all__ = ["FUNC_SIG", "solve", "integrate", "compiled", "CompiledFunction", "no_events",
            "DopriResult", "DenseSolution", "STATUS_MESSAGES", "EPS"]
 
+#: The machine epsilon of float64 (scipy's ``EPS`` in ``integrate/_ivp/common.py``).
 EPS = float(np.finfo(float).eps)
 
 #: Signature of the right-hand side and of the event functions: ``f(t, y, args, out)``.
@@ -90,6 +91,7 @@ _D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
 _BRENT_TOL = 4.0 * EPS  # scipy's solve_event_equation: xtol = rtol = 4 eps
 _BRENT_ITER = 100  # brentq's default maxiter
 
+#: Status code of :class:`DopriResult` -> message (0 and 1 as scipy's ``solve_ivp``).
 STATUS_MESSAGES = {
     0: "The solver successfully reached the end of the integration interval.",
     1: "A termination event occurred.",

@@ -58,6 +58,7 @@ from .integrators import event as _event
 __all__ = ["RegimeModel", "Layout", "layout", "mlcp", "project", "run_regimes", "regime_name",
            "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED"]
 
+#: Relative and absolute tolerances of the adaptive integration of each regime (DOP853).
 RTOL, ATOL = 1e-11, 1e-12
 
 #: Relative tolerance of the MLCP's complementarity tests (accelerations, forces).

@@ -79,6 +79,7 @@ __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CA
            "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
            "remove_temp_files", "PROGRESS_MODES"]
 
+#: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
 
 #: ``status`` of a row whose inputs form an invalid combination (the reason in ``message``).
