@@ -260,6 +260,13 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
     ``inputs`` maps input names (see :data:`INPUTS`) to values; missing ones take the defaults.
     ``kind="chain"``: the inputs of :data:`CHAIN_INPUTS`, :data:`CHAIN_LISTS` and the per-link
     entries (:func:`resolve_chain`).
+
+    Examples
+    --------
+    >>> from granlib.cases import run_case
+    >>> result, summary = run_case("single", {"dq0": -3.0})
+    >>> print(summary["method"], summary["status"], f"{summary['stopping_time']:.6f}")
+    events 0 0.430262
     """
     if kind == "chain":
         return _run_chain(inputs, method, until_rest)

@@ -606,6 +606,17 @@ def simulate_double(q10_deg: float = 75.0, q20_deg: float = 45.0, dq10: float = 
         ``dq2_min``, ``dq2_max`` (rad/s), ``z_tip_max`` (m) -- exact extremes up to the end,
         whatever the output sampling -- and, for ``rk4``, ``sign_flips_x``, ``sign_flips_z``
         (steps at which the sign of V_Ex, V_Ez changed); for ``events``, ``switches``.
+
+    Examples
+    --------
+    The paper's fastest impact (q10 = 75 deg, q20 = 45 deg, both rates -5 rad/s), exactly:
+
+    >>> from granlib.double import simulate_double
+    >>> result = simulate_double(75.0, 45.0, -5.0, -5.0)
+    >>> print(f"{result.stopping_time:.6f} s, {result.extras['stop_kind']}")
+    0.389608 s, rest
+    >>> [phase.regime for phase in result.phases][:3]
+    ['free', 'free', 'sliding z']
     """
     q10_deg, q20_deg, dq10, dq20, model, t_max, threshold, step = check_arguments(
         q10_deg, q20_deg, dq10, dq20, model, method, step, t_max, threshold, record_every,

@@ -145,6 +145,16 @@ def audit_single(result, q0_deg, model=None, t_end=None, n_per_phase=2001) -> En
         End of the audit (s).
     n_per_phase : int
         Grid points per phase (Simpson's rule on each).
+
+    Examples
+    --------
+    Where the energy of the paper's fastest single-pendulum impact goes:
+
+    >>> from granlib.energy import audit_single
+    >>> from granlib.single import simulate_single
+    >>> audit = audit_single(simulate_single(30.0, -3.0), 30.0)
+    >>> {term: round(share, 2) for term, share in audit.shares().items()}
+    {'static_h': 0.42, 'static_v': 0.16, 'drag_h': 0.42, 'drag_v': 0.0}
     """
     from .params import SinglePendulum
 

@@ -67,6 +67,15 @@ def immersed_volume(z_tip, d_c, cos_q, pi=math.pi):
     r"""Volume of the immersed part of the cylinder, :math:`U = \frac{\pi d_c^2}{4}\,
     \frac{z_T}{\cos q}` (m^3): a cylinder of diameter ``d_c`` whose axis runs a length
     :math:`z_T/\cos q` below the surface.  ``pi`` is a parameter so sympy can pass ``sp.pi``.
+
+    Examples
+    --------
+    5 cm of the paper's rod (diameter 2.54 cm) below the surface, at q = 30 deg:
+
+    >>> import math
+    >>> from granlib.forces import immersed_volume
+    >>> print(f"{immersed_volume(0.05, 0.0254, math.cos(math.radians(30))):.4e} m^3")
+    2.9255e-05 m^3
     """
     return pi * d_c * d_c / 4 * z_tip / cos_q
 

@@ -158,6 +158,15 @@ class ResistanceCoefficients:
         (the paper's list ``data1``).
     eta_v_withdraw, lambda_withdraw : float
         eta_v and lambda of Eq. (4) while it moves up, V_Ez < 0 (list ``data2``).
+
+    Examples
+    --------
+    >>> from granlib.params import ResistanceCoefficients, SinglePendulum
+    >>> ResistanceCoefficients().beta
+    1569.7
+    >>> rod = SinglePendulum(coefficients=ResistanceCoefficients(beta=1200.0))
+    >>> rod.coefficients.beta, rod.coefficients.eta_h
+    (1200.0, 2.43)
     """
 
     beta: float = 1569.7
@@ -244,6 +253,18 @@ class SinglePendulum(_ChainRecord):
         The resistance-force coefficients.
     resistance : bool
         If False the bed exerts no force (used to test the conservative dynamics).
+
+    Examples
+    --------
+    The paper's rod, a heavier one, and a value outside its range:
+
+    >>> from granlib.params import SinglePendulum
+    >>> SinglePendulum().m, SinglePendulum(m=5.0).m
+    (10.0, 5.0)
+    >>> SinglePendulum(m=-1.0)
+    Traceback (most recent call last):
+    ...
+    granlib.params.ParameterError: m must be in [1e-06, 1e+06] kg (got -1.0)
     """
 
     m: float = 10.0

@@ -104,6 +104,15 @@ def coefficient_sensitivity(kind: str, inputs: dict | None = None, spread: float
     ------
     NoStoppingTime
         If the nominal case itself has no stopping time (its summary is attached).
+
+    Examples
+    --------
+    The coefficient the paper's fastest single-pendulum impact depends on most:
+
+    >>> from granlib.sensitivity import coefficient_sensitivity
+    >>> most = coefficient_sensitivity("single", {"dq0": -3.0})[0]
+    >>> print(most.name, f"{most.elasticity:+.3f}")
+    eta_h -0.037
     """
     if kind not in INPUTS:
         raise ParameterError(f"kind must be 'single' or 'double' (got {kind!r})")

@@ -465,6 +465,17 @@ def simulate_single(q0_deg: float = 30.0, dq0: float = -3.0, model: SinglePendul
         ``q_max_deg``, ``dq_min``, ``dq_max``, ``z_tip_max`` (m) up to the stopping time,
         ``stop_kind`` (``"rest"`` or ``"turning point"``) and, with ``until_rest``,
         ``rest_time`` (s or None), ``rest_q_deg`` and ``final_status``.
+
+    Examples
+    --------
+    The paper's fastest impact (q0 = 30 deg, q0' = -3 rad/s), solved exactly:
+
+    >>> from granlib.single import simulate_single
+    >>> result = simulate_single(30.0, -3.0)
+    >>> print(f"{result.stopping_time:.6f} s, {result.message}")
+    0.430262 s, stopping criterion met
+    >>> [phase.regime for phase in result.phases], result.extras["stop_kind"]
+    (['plunging', 'withdrawing'], 'turning point')
     """
     q0_deg, dq0, model, t_max, step = check_arguments(q0_deg, dq0, model, method, step, t_max,
                                                       until_rest, max_switches, record_every)
