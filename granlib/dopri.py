@@ -81,12 +81,12 @@ _INITIAL_EXPONENT = 1.0 / 8.0
 _N_STAGES = _coefficients.N_STAGES  # 12
 _N_EXTENDED = _coefficients.N_STAGES_EXTENDED  # 16
 _N_POLY = _coefficients.INTERPOLATOR_POWER  # 7
-_A = np.ascontiguousarray(_coefficients.A, dtype=np.float64)
-_B = np.ascontiguousarray(_coefficients.B, dtype=np.float64)
-_C = np.ascontiguousarray(_coefficients.C, dtype=np.float64)
-_E3 = np.ascontiguousarray(_coefficients.E3, dtype=np.float64)
-_E5 = np.ascontiguousarray(_coefficients.E5, dtype=np.float64)
-_D = np.ascontiguousarray(_coefficients.D, dtype=np.float64)
+_A = np.array(_coefficients.A, dtype=np.float64)  # a copy
+_B = np.array(_coefficients.B, dtype=np.float64)  # a copy
+_C = np.array(_coefficients.C, dtype=np.float64)  # a copy
+_E3 = np.array(_coefficients.E3, dtype=np.float64)  # a copy
+_E5 = np.array(_coefficients.E5, dtype=np.float64)  # a copy
+_D = np.array(_coefficients.D, dtype=np.float64)  # a copy
 
 _BRENT_TOL = 4.0 * EPS  # scipy's solve_event_equation: xtol = rtol = 4 eps
 _BRENT_ITER = 100  # brentq's default maxiter
