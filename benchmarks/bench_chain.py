@@ -1,31 +1,92 @@
-"""Benchmark of the n-link chain's fixed-step methods (medians over repeats, after warm-up).
+"""Benchmark of the n-link chain (medians over repeats, after warm-up), and its compile time.
 
-Issue 11's target on the project's 2-core machine: ``rk4`` at h = 1e-6 s, n = 3, <= 0.5 s per
-case in-process.  The cases: the paper's double pendulum as a chain (n = 2, q0 = 75, 45 deg,
--3 rad/s), and chains of n = 3 and 4 links of 2 kg and 0.8 m in all (equal links, impact
-angles from 60 to 30 deg, -3 rad/s each), stopped by the criterion, a joint or t_max = 0.5 s.
-Run: ``python benchmarks/bench_chain.py``.
+Issue 11's targets on the project's 2-core machine: ``events`` per case n = 1 <= 5 ms,
+n = 2 <= 20 ms, n = 3 <= 40 ms; ``rk4`` at h = 1e-6 s, n = 3, <= 0.5 s per case in-process;
+the first run after a fresh install compiles no longer than 30 s in all.
+The cases: the single pendulum as a chain of one link (30 deg, -3 rad/s), the paper's double
+pendulum (n = 2, q0 = 75, 45 deg, -3 rad/s), and chains of n = 3 and 4 links; fixed-step runs
+are stopped by the criterion, a joint or t_max = 0.5 s.
+Run: ``python benchmarks/bench_chain.py`` (``--compile`` also times the compilation of every
+kernel into an empty numba cache, in a fresh process).
 """
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
 
 import numpy as np
 from timing import median_time
 
 from granlib.chain import Chain, simulate_chain
 
+EVENTS_TARGETS = {1: 0.005, 2: 0.020, 3: 0.040}  # s per case
 RK4_N3_TARGET = 0.5  # s per case
+COMPILE_TARGET = 30.0  # s in all
+
+THREE = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
 
 
-def cases():
+def events_cases():
+    yield 1, (30.0,), (-3.0,), Chain(m=(10.0,), L=(0.5,))
+    yield 2, (75.0, 45.0), (-3.0, -3.0), Chain()
+    yield 3, (75.0, 45.0, 30.0), (-3.0,) * 3, THREE
+    yield 4, (75.0, 60.0, 45.0, 30.0), (-3.0,) * 4, Chain(m=(0.75,) * 4, L=(0.25,) * 4)
+
+
+def fixed_cases():
     yield 2, (75.0, 45.0), (-3.0, -3.0), Chain()
     for n in (3, 4):
         yield n, tuple(np.linspace(60.0, 30.0, n)), (-3.0,) * n, Chain(m=(2.0 / n,) * n,
                                                                        L=(0.8 / n,) * n)
 
 
+_COMPILE_SCRIPT = """
+import time
+t0 = time.perf_counter()
+from granlib.single import simulate_single
+from granlib.double import simulate_double
+from granlib.chain import Chain, simulate_chain
+simulate_single(30.0, -3.0)
+simulate_single(30.0, -3.0, method="euler", t_max=0.01)
+simulate_double(75.0, 45.0, -3.0, -3.0)
+for m in ("heun", "rk4"):
+    simulate_double(75.0, 45.0, -3.0, -3.0, method=m, t_max=0.01)
+for n in range(2, 7):
+    chain = Chain(m=(1.0,) * n, L=(0.8 / n,) * n)
+    q0 = [75.0 - 40.0 * i / (n - 1) for i in range(n)]
+    simulate_chain(q0, [-3.0] * n, chain, t_max=0.02)
+    for m in ("euler", "heun", "rk4"):
+        simulate_chain(q0, [-3.0] * n, chain, method=m, t_max=0.001)
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_time():
+    """Seconds to import granlib and run every method once for n = 1 ... 6, from an empty
+    numba cache (a fresh install), in a new process."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        out = subprocess.run([sys.executable, "-c", _COMPILE_SCRIPT], env=env, check=True,
+                             capture_output=True, text=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def main():
-    print(f"{'n':>2} {'method':>6} {'steps':>8} {'status':>6} {'time [ms]':>10} "
+    print(f"{'n':>2} {'events [ms]':>12} {'target [ms]':>12} {'status':>6} {'t_stop [s]':>12}")
+    for n, q0, dq0, chain in events_cases():
+        def run(q0=q0, dq0=dq0, chain=chain):
+            return simulate_chain(q0, dq0, chain, t_max=1.0)
+
+        r = run()
+        t = median_time(run, 11)
+        target = EVENTS_TARGETS.get(n)
+        print(f"{n:>2} {t * 1e3:>12.2f} {target * 1e3 if target else float('nan'):>12.0f} "
+              f"{r.status:>6} {r.stopping_time or float('nan'):>12.7f}")
+    print(f"\n{'n':>2} {'method':>6} {'steps':>8} {'status':>6} {'time [ms]':>10} "
           f"{'per step [us]':>14}")
-    for n, q0, dq0, chain in cases():
+    for n, q0, dq0, chain in fixed_cases():
         for method in ("heun", "rk4"):
             def run(q0=q0, dq0=dq0, chain=chain, method=method):
                 return simulate_chain(q0, dq0, chain, method=method, step=1e-6, t_max=0.5)
@@ -35,6 +96,11 @@ def main():
             print(f"{n:>2} {method:>6} {r.steps:>8} {r.status:>6} {t * 1e3:>10.1f} "
                   f"{t / r.steps * 1e6:>14.3f}")
     print(f"target: rk4, n = 3, <= {RK4_N3_TARGET:.1f} s per case")
+    if "--compile" in sys.argv:
+        t0 = time.perf_counter()
+        seconds = compile_time()
+        print(f"\nfirst run from an empty cache (every method, n = 1 ... 6): {seconds:.1f} s "
+              f"(target <= {COMPILE_TARGET:.0f} s; process {time.perf_counter() - t0:.1f} s)")
 
 
 if __name__ == "__main__":

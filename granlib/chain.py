@@ -35,9 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import events
-from .codegen import MAX_LINKS
 from .dynamics import HEAD as _HEAD
-from .dynamics import chain_terms, kernels, offsets
+from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
 from .events import RegimeModel
 from .fixed_step import JOINT_IN_BED, SCHEMES, runner
 from .integrators import (

@@ -33,7 +33,11 @@ from . import _generated_chain as gen_chain
 from . import forces
 from .integrators import jit
 
-__all__ = ["kernels", "Kernels", "terms_size", "chain_terms"]
+__all__ = ["kernels", "Kernels", "terms_size", "chain_terms", "MAX_LINKS"]
+
+#: The most links the generated terms cover (granlib.codegen generates n = 1 ... MAX_LINKS;
+#: read from the generated module, so that no sympy is imported to run a chain).
+MAX_LINKS = max(n for n in range(1, 100) if hasattr(gen_chain, f"chain{n}_terms"))
 
 # Packed layout: n, d_c, rho, g, on, six coefficients, then m (n), L (n), q0 (n).
 _N, _DC, _RHO, _G, _ON, _BETA, _ETAH, _ETAVP, _LAMP, _ETAVW, _LAMW = range(11)
@@ -55,10 +59,13 @@ class Kernels(NamedTuple):
 
     ``rate_into(y, p, out, M, b)``: dy/dt with Sign[V_E] at ``y`` into ``out`` (``M``, ``b``
     work arrays (n, n), (n,)), returning ``(z_tip, deepest joint depth, mechanical energy)``
-    at ``y``; ``regime_terms(y, p, mode_x, mode_z)`` and ``regime_rhs(t, y, p, mode_x,
-    mode_z)`` (:mod:`granlib.events`); ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
+    at ``y`` -- a plain (register_jitable) function for compiled callers, as ``info_of``
+    and ``joint_depth_of``; ``regime_terms(y, p, mode_x, mode_z)`` and ``regime_rhs(t, y,
+    p, mode_x, mode_z)`` (:mod:`granlib.events`); ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
     ``tip_rate(y, p) -> dz_tip/dt``; ``state_info(y, p) -> (z_tip, deepest joint depth,
-    energy)``; ``joint_depths(y, p)``; ``terms(y, p)``: the generated outputs as an array.
+    energy)``; ``joint_depths(y, p)``; ``terms(y, p)``: the generated outputs as an array;
+    ``info_of``: ``state_info`` for compiled callers.  ``kinematics``, ``tip_rate``,
+    ``state_info`` and ``joint_depths`` are Python functions on ``terms``.
     """
 
     n: int
@@ -70,17 +77,34 @@ class Kernels(NamedTuple):
     state_info: object
     joint_depths: object
     terms: object
+    info_of: object
+    joint_depth_of: object
 
 
-def _jit_for(n):
+def _entry(n, func):
+    """``func`` compiled and cached on disk under a name of its own for this n (numba names
+    its cache files after the qualified name)."""
+    func.__qualname__ = func.__name__ = f"chain{n}_{func.__name__}"
+    return jit(func)
+
+def _impl_for(n):
+    """register_jitable under a name of its own for this n: compiled functions are linked by
+    their qualified name, and one loaded from the disk cache must not meet another n's
+    function of the same name in the same process."""
     def wrap(func):
-        # numba names its cache files after the qualified name: one entry per n
-        func.__qualname__ = func.__name__ = f"chain{n}_{func.__name__}"
-        return jit(func)
+        func.__qualname__ = func.__name__ = f"chain{n}_{func.__name__}_impl"
+        return register_jitable(func)
     return wrap
 
 
-@register_jitable(inline="always")
+# The cache of a compiled closure is keyed on its closure's contents, pickled: a compiled
+# function (a numba dispatcher) pickles with a new identifier in every process, so that a
+# closure holding one would be compiled again by every process.  The closures below hold
+# only plain (register_jitable) functions and numbers; only the entry points returned by
+# kernels() are compiled.
+
+
+@register_jitable
 def _cholesky(M, n):
     """M = C C^T (M symmetric positive definite): C into the lower triangle of M."""
     for j in range(n):
@@ -96,7 +120,7 @@ def _cholesky(M, n):
             M[i, j] = v / d
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _cholesky_solve(C, b, n):
     """b := M^{-1} b, M = C C^T from :func:`_cholesky` (the two triangular solves)."""
     for i in range(n):
@@ -125,15 +149,14 @@ def kernels(n: int) -> Kernels:
     ok = nn + 4 * n + 5         # kinetic, potential
     size = terms_size(n)
     lay_k = 3 * n               # regime terms: a0, W, F, bounds, V, z from here
-    nj = _jit_for(n)
+    impl = _impl_for(n)
 
-    @register_jitable(inline="always")
+    @impl
     def terms_of(y, p):
         h = HEAD
         return generated(y[:n], y[n:2 * n], p[h:h + n], p[h + n:h + 2 * n],
                          p[h + 2 * n:h + 3 * n], p[_G])
 
-    @nj
     def terms(y, p):
         r = terms_of(y, p)
         out = np.empty(size)
@@ -141,7 +164,7 @@ def kernels(n: int) -> Kernels:
             out[i] = r[i]
         return out
 
-    @nj
+    @impl
     def rate_into(y, p, out, M, b):
         r = terms_of(y, p)
         for i in range(n):
@@ -167,7 +190,7 @@ def kernels(n: int) -> Kernels:
             deepest = max(deepest, r[oj + i])
         return z, deepest, r[ok] + r[ok + 1]
 
-    @nj
+    @impl
     def regime_terms(y, p, mode_x, mode_z):
         r = terms_of(y, p)
         M = np.empty((n, n))
@@ -240,7 +263,6 @@ def kernels(n: int) -> Kernels:
         out[k + 13] = z
         return out
 
-    @nj
     def regime_rhs(t, y, p, mode_x, mode_z):
         r = regime_terms(y, p, mode_x, mode_z)
         fx, fz = r[lay_k + 6], r[lay_k + 7]
@@ -250,37 +272,52 @@ def kernels(n: int) -> Kernels:
             out[n + i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
         return out
 
-    @nj
-    def kinematics(y, p):
-        r = terms_of(y, p)
-        return r[oz], r[ovx], r[ovz]
+    @impl
+    def joint_depth_of(y, p, j):
+        return terms_of(y, p)[oj + j]
 
-    @nj
-    def tip_rate(y, p):
-        # the generated V_Ez with the surface put through the tip (q0 := q): E is the tip
-        h = HEAD
-        q = y[:n]
-        r = generated(q, y[n:2 * n], p[h:h + n], p[h + n:h + 2 * n], q, p[_G])
-        return r[ovz]
-
-    @nj
-    def state_info(y, p):
+    @impl
+    def info_of(y, p):
+        # (z_tip, deepest joint depth, mechanical energy): the fixed-step loop's checks
         r = terms_of(y, p)
         deepest = -np.inf
         for i in range(n - 1):
             deepest = max(deepest, r[oj + i])
         return r[oz], deepest, r[ok] + r[ok + 1]
 
-    @nj
-    def joint_depths(y, p):
-        r = terms_of(y, p)
-        out = np.empty(n - 1)
-        for i in range(n - 1):
-            out[i] = r[oj + i]
-        return out
+    def regime_terms_entry(y, p, mode_x, mode_z):
+        return regime_terms(y, p, mode_x, mode_z)
 
-    return Kernels(n, rate_into, regime_terms, regime_rhs, kinematics, tip_rate, state_info,
-                   joint_depths, terms)
+    terms = _entry(n, terms)
+    regime_terms_entry.__name__ = "regime_terms"
+    regime_terms_entry = _entry(n, regime_terms_entry)
+    regime_rhs = _entry(n, regime_rhs)
+
+    # The functions called from Python (solve_ivp's events, the summaries) read the one
+    # compiled ``terms``: a kernel each would cost compile time and save nothing, the call
+    # itself being most of their time.
+    h = HEAD
+
+    def kinematics(y, p):
+        r = terms(y, p)
+        return r[oz], r[ovx], r[ovz]
+
+    def tip_rate(y, p):
+        # the generated V_Ez with the surface put through the tip (q0 := q): E is the tip
+        surface = p.copy()
+        surface[h + 2 * n:h + 3 * n] = y[:n]
+        return terms(y, surface)[ovz]
+
+    def state_info(y, p):
+        r = terms(y, p)
+        deepest = r[oj:oj + n - 1].max() if n > 1 else -np.inf
+        return r[oz], deepest, r[ok] + r[ok + 1]
+
+    def joint_depths(y, p):
+        return terms(y, p)[oj:oj + n - 1]
+
+    return Kernels(n, rate_into, regime_terms_entry, regime_rhs, kinematics, tip_rate,
+                   state_info, joint_depths, terms, info_of, joint_depth_of)
 
 
 def offsets(n):

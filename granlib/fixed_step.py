@@ -14,6 +14,7 @@ import functools
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from .dynamics import kernels
 from .integrators import ENERGY_CHECK_EVERY, jit, track_extremes
@@ -40,7 +41,9 @@ def runner(n: int):
     q_i' and of the deepest tip over every step.  The last step is shortened to end at t_max.
     """
     k = kernels(n)
-    rate_into, state_info, joint_depths = k.rate_into, k.state_info, k.joint_depths
+    # plain (register_jitable) functions only in the closures: see granlib.dynamics
+    rate_into, state_info = k.rate_into, k.info_of
+    joint_depth = k.joint_depth_of
     size = 2 * n
 
     def finish_step(scheme, y, h, p, w, M, b):
@@ -71,8 +74,9 @@ def runner(n: int):
         for j in range(size):
             out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
 
-    finish_step.__qualname__ = finish_step.__name__ = f"chain{n}_finish_step"
-    finish_step = jit(finish_step)
+    # a name of its own for this n (granlib.dynamics._impl_for)
+    finish_step.__qualname__ = finish_step.__name__ = f"chain{n}_finish_step_impl"
+    finish_step = register_jitable(finish_step)
 
     def run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
         n_last = max(1, int(math.ceil(t_max / h * (1.0 - 1e-12))))
@@ -123,9 +127,8 @@ def runner(n: int):
             z_best = track_extremes(y, z, ext, z_best)
             if deepest >= 0.0:
                 status = JOINT_IN_BED
-                depths = joint_depths(y, p)
                 for j in range(n - 1):
-                    if depths[j] >= 0.0:
+                    if joint_depth(y, p, j) >= 0.0:
                         joint = j + 1
                         break
             elif z < 0.0:

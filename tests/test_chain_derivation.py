@@ -183,3 +183,8 @@ def test_chain_equations_read_as_lagrange_with_the_generalised_force():
                                           **{d.symbols[k]: v for k, v in
                                              (("L1", 0.3), ("L2", 0.5), ("q10", 0.3),
                                               ("q20", 0.4))}})), 0.5)
+
+
+def test_the_chain_engine_knows_as_many_links_as_the_generator_writes():
+    from granlib.dynamics import MAX_LINKS as ENGINE_MAX_LINKS
+    assert ENGINE_MAX_LINKS == MAX_LINKS
