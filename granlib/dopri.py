@@ -27,8 +27,23 @@ written out here:
   algorithm of scipy's C ``brentq``, xtol = rtol = 4 eps, at most 100 iterations); a terminal
   event ends the integration at the earliest located terminal root of the step.
 
-Accepted step times and located events agree with scipy's to round-off: the only differences
-are in the order in which BLAS sums the stage combinations (see ``tests/test_dopri.py``).
+Agreement with scipy
+--------------------
+The arithmetic is scipy's operation for operation except for one thing: scipy forms the stage
+combinations, the error estimates and the norms with BLAS (``np.dot``, ``np.linalg.norm``),
+whose order of summation depends on the BLAS kernel and the CPU; here they are summed in
+index order.  Against scipy with its sums in index order the results are identical bit for
+bit (steps, nfev, states, interpolants, event times; ``tests/test_dopri.py``).  Against the
+installed scipy they differ by the rounding of those sums: the error estimate is a strongly
+cancelling combination of the stages (about 1e-11 of their size at rtol 1e-11, and nothing but
+rounding where the local error is at round-off level), so its relative rounding noise is large
+and the step times differ by up to ~1e-4 relatively, while the number of steps, nfev, the
+solution (~1e-13) and the event times (~1e-14 s) agree -- as scipy's own results differ
+between two BLAS builds.
+
+Compilation and call cost: :func:`integrate` is compiled once (about 8 s of CPU on a fresh
+install, cached on disk; it does not depend on the functions passed), each right-hand side and
+event function separately and cached by its own module.  A call costs ~20 us plus the steps.
 
 Interface
 ---------
@@ -37,9 +52,12 @@ The right-hand side and the event functions are numba-compiled functions of one 
 call, the fastest form): ``out[:] = dy/dt`` for the right-hand side, ``out[:] = (g_0, ...,
 g_{k-1})`` -- all event values at once -- for the events.  ``args`` is a float64 array of
 parameters (pack integer modes as floats).  They are passed to the compiled integrator as
-first-class functions, so :func:`integrate` is compiled once for every pair of functions and
-cached on disk; an ``@numba.njit(cache=True)`` function that accepts these argument types is
-enough (it is compiled for :data:`FUNC_SIG` on first use).
+first-class functions: :func:`integrate` is compiled once, for all of them, and cached on
+disk (numba cannot cache a function specialised on dispatcher arguments: it recompiled the
+integrator in every process).  Any ``@numba.njit`` function that accepts these argument types
+will do (it is compiled for :data:`FUNC_SIG` on first use; ``cache=True`` keeps it).
+:func:`compiled` wraps it in a :class:`CompiledFunction` once; passing a bare dispatcher
+works too but costs ~40 us per function and call.
 
 :func:`solve` is the Python entry point (argument checks, a scipy-like result with an
 :class:`OdeSolution`-like dense solution); :func:`integrate` is the compiled kernel itself.
@@ -48,6 +66,12 @@ Status codes: 0 end of the interval reached, 1 a terminal event, -1 step size to
 non-finite step/state, -2 the budget of right-hand-side evaluations ``max_nfev`` is used up,
 -3 an event could not be located (NaN event value, no sign change on the interpolant, or no
 convergence: the cases in which scipy's brentq raises).
+
+Differences from ``solve_ivp``: forward integration only (``t_end > t0``), no ``t_eval``, the
+events are one function with all values, an event that never occurred has ``y_events`` of
+shape (0, n) (scipy: (0,)), and the failures scipy raises for (-3) or that run until a budget
+stops them (a NaN initial step) end with a status.  Among events located at exactly the same
+time in one step the order is the events' order (scipy's argsort leaves it unspecified).
 """
 
 from __future__ import annotations
@@ -66,6 +90,8 @@ __all__ = ["FUNC_SIG", "solve", "integrate", "compiled", "CompiledFunction", "no
            "DopriResult", "DenseSolution", "STATUS_MESSAGES", "EPS"]
 
 #: The machine epsilon of float64 (scipy's ``EPS`` in ``integrate/_ivp/common.py``).
+#: Machine epsilon of float64 (scipy's ``EPS``): the root finder's tolerances are 4 EPS and the
+#: smallest rtol is 100 EPS.
 EPS = float(np.finfo(float).eps)
 
 #: Signature of the right-hand side and of the event functions: ``f(t, y, args, out)``.
@@ -92,6 +118,7 @@ _BRENT_TOL = 4.0 * EPS  # scipy's solve_event_equation: xtol = rtol = 4 eps
 _BRENT_ITER = 100  # brentq's default maxiter
 
 #: Status code of :class:`DopriResult` -> message (0 and 1 as scipy's ``solve_ivp``).
+#: The status codes of :func:`integrate` and :func:`solve` in words.
 STATUS_MESSAGES = {
     0: "The solver successfully reached the end of the integration interval.",
     1: "A termination event occurred.",
