@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .cases import COEFFICIENTS, INPUTS, run_case
+from .cases import CHAIN_INPUTS, COEFFICIENTS, INPUTS, run_case
 from .params import ParameterError, check_positive
 
 __all__ = ["Sensitivity", "NoStoppingTime", "coefficient_sensitivity"]
@@ -86,10 +86,12 @@ def coefficient_sensitivity(kind: str, inputs: dict | None = None, spread: float
 
     Parameters
     ----------
-    kind : {"single", "double"}
+    kind : {"single", "double", "chain"}
         Which model.
     inputs : dict, optional
-        The case (input names as in :data:`granlib.cases.INPUTS`); defaults are the paper's.
+        The case (input names as in :data:`granlib.cases.INPUTS`, or
+        :data:`granlib.cases.CHAIN_INPUTS` and the lists ``q0``, ``dq0``, ``m``, ``L`` of the
+        chain); defaults are the paper's.
     spread : float
         Relative change for the tornado bars, in (0, 0.9].
     rel_step : float
@@ -114,12 +116,13 @@ def coefficient_sensitivity(kind: str, inputs: dict | None = None, spread: float
     >>> print(most.name, f"{most.elasticity:+.3f}")
     eta_h -0.037
     """
-    if kind not in INPUTS:
-        raise ParameterError(f"kind must be 'single' or 'double' (got {kind!r})")
+    if kind not in (*INPUTS, "chain"):
+        raise ParameterError(f"kind must be 'single', 'double' or 'chain' (got {kind!r})")
     spread = check_positive("spread", spread, 0.9)
     rel_step = check_positive("rel_step", rel_step, 0.01)
     inputs = dict(inputs or {})
-    base = {n: d for n, (d, _) in INPUTS[kind].items()} | inputs
+    table = CHAIN_INPUTS if kind == "chain" else INPUTS[kind]
+    base = {n: d for n, (d, _) in table.items()} | inputs
     for name in names:
         if name not in COEFFICIENTS:
             raise ParameterError(f"unknown coefficient {name!r}; expected one of "

@@ -230,3 +230,18 @@ def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
     e = info[inside, 2]
     scale = abs(state_info(np.r_[np.radians(q0), dq0], p)[2]) + 1.0
     assert np.all(np.diff(e) <= 1e-7 * scale), (q0, dq0, np.diff(e).max())
+
+
+def test_sensitivity_analysis_works_for_chains():
+    from granlib.sensitivity import coefficient_sensitivity
+
+    names = ("beta", "lambda_plunge")
+    double = coefficient_sensitivity("double", {"dq10": -3.0, "dq20": -3.0}, names=names)
+    chain = coefficient_sensitivity("chain", {"n": 2, "dq0": [-3.0, -3.0]}, names=names)
+    for a, b in zip(double, chain, strict=True):
+        assert a.name == b.name and a.elasticity == pytest.approx(b.elasticity, rel=1e-6)
+    three = coefficient_sensitivity("chain", {"q0": list(THREE_Q0), "dq0": [-3.0] * 3,
+                                              "m": [1.0] * 3, "L": [0.3, 0.3, 0.4]},
+                                    names=names)
+    assert all(s.t_nominal == pytest.approx(0.5429957, abs=1e-6) for s in three)
+    assert all(s.elasticity is not None and math.isfinite(s.elasticity) for s in three)

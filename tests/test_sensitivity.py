@@ -49,7 +49,7 @@ def test_double_pendulum_is_governed_by_the_vertical_coefficients():
 
 
 def test_unknown_model_is_named():
-    with pytest.raises(ParameterError, match="kind must be 'single' or 'double'"):
+    with pytest.raises(ParameterError, match="kind must be 'single', 'double' or 'chain'"):
         coefficient_sensitivity("triple")
 
 
