@@ -57,7 +57,7 @@ FAMILIES = ("equal", "split_upper")
 MAX_TIP_SPEED = 20.0
 
 #: How a run ended, in words (``status`` of :func:`granlib.chain.simulate_chain`).
-OUTCOMES = {0: "stopped (criterion met)", 1: "still moving at t_max", 2: "tip left the bed",
+OUTCOMES = {0: "stopped", 1: "moving at t_max", 2: "tip left the bed",
             3: "switch limit", 4: "step limit", 5: "step too coarse", 6: "solver failure",
             events.JOINT_IN_BED: "joint reached the bed"}
 
@@ -208,9 +208,11 @@ def run_case(case: dict) -> dict:
 
 
 def _warm_up():
-    """One short run of each engine, so that forked workers inherit compiled kernels."""
-    c = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
-    simulate_chain((75.0, 45.0, 30.0), (-3.0,) * 3, c, t_max=0.01)
+    """One short case through every path (regimes, a held tip, the audit), so that the forked
+    workers inherit compiled kernels rather than each compiling its own."""
+    run_case(dict(family="split_upper", n=4, tip_speed=4.0, total_mass=2.0,
+                  total_length=0.8, q0_deg=(75.0, 45.0), method="events", t_max=0.5,
+                  n_per_phase=5))
 
 
 def run_cases(cases, jobs: int = 2) -> list:

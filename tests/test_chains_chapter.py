@@ -272,7 +272,7 @@ def test_notebook_runs_with_a_fixed_step_method(tmp_path):
     text = _execute(tmp_path, dict(n_links=[1], method="euler", impact_velocities=[2.0],
                                    t_max=0.3))
     assert "the audit and the readings of the stop below need" in text
-    assert "equal n=1 v=2 m/s: stopped (criterion met)" in text
+    assert "equal n=1 v=2 m/s: stopped, end" in text
 
 
 def test_notebook_refuses_bad_parameters(tmp_path):
