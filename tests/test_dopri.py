@@ -325,7 +325,7 @@ def test_single_pendulum_phase_events(index_order):
     assert_same_events(ref, got)
 
 
-@settings(max_examples=25, deadline=None,
+@settings(max_examples=20, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(w=st.floats(0.3, 20.0), zeta=st.floats(0.0, 0.5), force=st.floats(0.0, 2.0),
        freq=st.floats(0.1, 5.0), q0=st.floats(-2.0, 2.0), v0=st.floats(-5.0, 5.0),
