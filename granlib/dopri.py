@@ -89,7 +89,6 @@ from scipy.integrate._ivp import dop853_coefficients as _coefficients
 __all__ = ["FUNC_SIG", "solve", "integrate", "compiled", "CompiledFunction", "no_events",
            "DopriResult", "DenseSolution", "STATUS_MESSAGES", "EPS"]
 
-#: The machine epsilon of float64 (scipy's ``EPS`` in ``integrate/_ivp/common.py``).
 #: Machine epsilon of float64 (scipy's ``EPS``): the root finder's tolerances are 4 EPS and the
 #: smallest rtol is 100 EPS.
 EPS = float(np.finfo(float).eps)
@@ -117,7 +116,6 @@ _D = np.array(_coefficients.D, dtype=np.float64)  # a copy
 _BRENT_TOL = 4.0 * EPS  # scipy's solve_event_equation: xtol = rtol = 4 eps
 _BRENT_ITER = 100  # brentq's default maxiter
 
-#: Status code of :class:`DopriResult` -> message (0 and 1 as scipy's ``solve_ivp``).
 #: The status codes of :func:`integrate` and :func:`solve` in words.
 STATUS_MESSAGES = {
     0: "The solver successfully reached the end of the integration interval.",
