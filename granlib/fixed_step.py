@@ -34,7 +34,7 @@ def runner(n: int):
     ``run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol)`` returning
     ``(status, t_end, ts, ys, n_steps, joint, extremes)``.
 
-    Status 0 criterion met (every |q_i'| below ``threshold`` at a step end), 1 t_max, 2 tip
+    Status 0 criterion met (every ``|q_i'|`` below ``threshold`` at a step end), 1 t_max, 2 tip
     left the bed, 5 step too coarse (a non-finite state, or the mechanical energy risen more
     than ``energy_tol`` (J) above its running minimum), 7 joint ``joint`` (1-based) at or
     below the surface.  ``extremes`` (2n, 4n + 1): the states of smallest and largest q_i,
