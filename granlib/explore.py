@@ -28,7 +28,6 @@ from __future__ import annotations
 import base64
 import gzip
 import json
-import math
 import multiprocessing as mp
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -52,7 +51,7 @@ __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantiz
            "paper_cases", "SECTIONS",
            "check_axis", "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
            "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE",
-           "NOTEBOOK_PARAMETERS", "check_parameters", "finite_or_none"]
+           "NOTEBOOK_PARAMETERS", "check_parameters"]
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
@@ -586,8 +585,3 @@ def paper_cases() -> dict:
     from . import reference
     return {"single": [(30.0, v) for v in sorted(reference.SINGLE_STOPPING_TIMES)],
             "double": [(v, v) for v in sorted(reference.DOUBLE_STOPPING_TIMES)]}
-
-
-def finite_or_none(x):
-    """``x`` as a float, or None if it is None or not finite (JSON has no NaN)."""
-    return None if x is None or not math.isfinite(x) else float(x)

@@ -35,12 +35,13 @@ PLOTLY_JS = Path(__import__("plotly").__file__).parent / "package_data" / "plotl
 
 #: Agreement required between a stopping time shown in the page and granlib's (s): the issue's.
 TIME_TOL = 1e-6
-#: The whole chapter (HTML, data, scripts, styles, fonts) may weigh this much (bytes).
-PAGE_BUDGET = 8 * 1024 * 1024
+#: The whole chapter (HTML, data, scripts, styles, fonts) may weigh this much (bytes): the
+#: issue's 8 MB, read as 8e6 bytes.
+PAGE_BUDGET = 8_000_000
 
 DEFAULTS = dict(single_q0_range=[10.0, 70.0], single_q0_count=7, single_rate_range=[-6.0, -0.1],
                 single_rate_count=60, double_rate_range=[-7.0, -1.0], double_rate_count=25,
-                double_q10=75.0, double_q20=45.0, curve_samples=120, jobs=2)
+                double_q10=75.0, double_q20=45.0, curve_samples=80, jobs=2)
 
 
 # -- the data -------------------------------------------------------------------------------
@@ -541,7 +542,7 @@ def test_page_is_light_local_and_fits_a_phone(explore_page):
     page, problems, sizes, shots = explore_page
     from test_book import HTML
     total = sum(sizes.values())
-    assert total <= PAGE_BUDGET, f"the chapter loads {total / 2**20:.2f} MB"
+    assert total <= PAGE_BUDGET, f"the chapter loads {total / 1e6:.2f} MB"
     plotly = [u for u in sizes if u.endswith("/_static/plotly.min.js")]
     assert len(plotly) == 1, sorted(sizes)
     assert (HTML / "_static" / "plotly.min.js").read_bytes() == PLOTLY_JS.read_bytes()
