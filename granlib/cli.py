@@ -235,7 +235,172 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--yes", action="store_true",
                        help=f"run a sweep estimated at more than {CONFIRM_SECONDS / 60:g} "
                             f"minutes")
+        _add_scheduler_flag(p)
+    _add_uq_parser(sub)
     return parser
+
+
+def _add_scheduler_flag(p):
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the cases on the workers of this Dask scheduler "
+                        "(tcp://HOST:PORT) instead of local processes; the CSV is the same")
+
+
+def _n_base(text):
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"n-base must be a power of two in [8, 16384] (got "
+                                         f"{text!r})") from None
+
+
+def _seed(text):
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed must be an integer in [0, 2^32) (got "
+                                         f"{text!r})") from None
+
+
+def _add_uq_parser(sub):
+    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE
+
+    uq = sub.add_parser("uq", help="uncertainty of the stopping time: Sobol indices and Monte "
+                                   "Carlo over the coefficients' distributions")
+    models = uq.add_subparsers(dest="model", required=True, parser_class=_Parser)
+    for kind in ("single", "double", "chain"):
+        p = models.add_parser(
+            kind, help=f"uncertainty study of the {kind}" + (" pendulum" if kind != "chain"
+                                                             else " of 1 to 6 links"),
+            description="Draws every input of --vary at once (Saltelli's sample on a "
+                        "scrambled Sobol' sequence, n-base * (k + 2) runs for k inputs), "
+                        "runs the exact solution of the case at each draw and prints the "
+                        "stopping time's distribution and each input's Sobol indices S1, ST "
+                        "with bootstrap confidence intervals (granlib.uncertainty).  The case "
+                        "is set by the other flags, as for the " + kind + " command.")
+        if kind == "chain":
+            _add_chain_flags(p, as_axes=False)
+        else:
+            _add_case_flags(p, kind, as_axes=False)
+        p.add_argument("--n-base", dest="n_base", type=_n_base, default=1024,
+                       help="base samples, a power of two in [8, 16384] [default: 1024]")
+        p.add_argument("--vary", default=None,
+                       help="the inputs to vary, comma-separated: the coefficients, rho and "
+                            "the impact conditions [default: the six coefficients]")
+        p.add_argument("--range", dest="rel_range", type=_number, default=DEFAULT_RANGE,
+                       help=f"relative range r in (0, {MAX_RANGE:g}] [default: "
+                            f"{DEFAULT_RANGE:g}]")
+        p.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
+                       help="uniform on 1 +- r, normal (1 +- r at 2 sd) or lognormal "
+                            "(x/÷ 1 + r at 2 sd), around each value [default: uniform]")
+        p.add_argument("--seed", type=_seed, default=0,
+                       help="seed of the scrambled Sobol' sequence [default: 0]")
+        p.add_argument("--resamples", type=_n_base, default=500,
+                       help="bootstrap resamples of the confidence intervals, in [10, "
+                            "10000] [default: 500]")
+        p.add_argument("--csv", default=None,
+                       help="write every run (inputs and outputs, one row each) to this file "
+                            "atomically, as a sweep does")
+        p.add_argument("--resume", action="store_true",
+                       help="reuse the rows of an earlier --csv file of this granlib (the "
+                            "same draws: same --seed, --vary, --range, --distribution)")
+        p.add_argument("--jobs", type=_jobs, default=None,
+                       help="worker processes, in [1, 64] [all cores]")
+        p.add_argument("--progress", choices=("auto", "bar", "lines", "none"), default="auto",
+                       help="a bar, one line per percent on stderr, or nothing [auto: a bar "
+                            "on a terminal, lines otherwise]")
+        p.add_argument("--yes", action="store_true",
+                       help=f"run a study estimated at more than {CONFIRM_SECONDS / 60:g} "
+                            f"minutes")
+        p.add_argument("--json", action="store_true", help="print one JSON object")
+        _add_scheduler_flag(p)
+
+
+def _run_uq(args):
+    from .sweep import _check_jobs, estimate_seconds, format_duration
+    from .uncertainty import (
+        IndicesUndefined,
+        check_n_base,
+        factors,
+        resolve_chain,
+        run_study,
+    )
+
+    kind = args.model
+    case = _chain_inputs(args) if kind == "chain" else _inputs(args, kind)
+    if args.csv is None and args.resume:
+        raise ParameterError("resume needs --csv (the file whose rows are reused)")
+    validate_case(kind, case, args.method, False)
+    n_base = check_n_base(args.n_base)
+    links = resolve_chain(case)["n"] if kind == "chain" else 2
+    from .cases import COEFFICIENTS
+
+    facs = factors(kind, args.vary if args.vary is not None else tuple(COEFFICIENTS),
+                   args.rel_range, args.distribution, links)
+    if not 10 <= args.resamples <= 10000:
+        raise ParameterError(f"resamples must be an integer in [10, 10000] (got "
+                             f"{args.resamples})")
+    jobs = _check_jobs(args.jobs)
+    runs = n_base * (len(facs) + 2)
+    if args.scheduler is not None:
+        from .cluster import check_address
+
+        args.scheduler = check_address(args.scheduler)
+    else:
+        seconds = estimate_seconds(kind, [case] * runs, args.method, jobs)
+        if seconds > CONFIRM_SECONDS and not args.yes:
+            raise ParameterError(f"this study is estimated at {format_duration(seconds)} on "
+                                 f"{jobs} process{'es' if jobs > 1 else ''} ({runs} runs); "
+                                 f"add --yes to run it, or lower --n-base")
+        if seconds > ANNOUNCE_SECONDS:
+            print(f"granlib: {runs} runs, estimated at {format_duration(seconds)} on {jobs} "
+                  f"process{'es' if jobs > 1 else ''}", file=sys.stderr, flush=True)
+    progress = None if args.progress == "auto" else args.progress
+    study = run_study(kind, case, [f.name for f in facs], args.rel_range, args.distribution,
+                      n_base, args.seed, args.method, jobs, args.csv, args.resume, progress,
+                      isolate=True, scheduler=args.scheduler)
+    stats = study.summary(0)
+    try:
+        indices, reason = study.sobol(0, num_resamples=args.resamples, seed=args.seed), None
+    except IndicesUndefined as exc:
+        indices, reason = None, str(exc)
+    if args.json:
+        out = {"model": kind, "method": args.method, "n_base": n_base, "runs": study.runs,
+               "seed": args.seed, "inputs": {f.name: {"distribution": f.distribution,
+                                                      "range": f.range} for f in facs},
+               "stopping_time": stats,
+               "indices": None if indices is None else {i.name: i.to_dict() for i in indices},
+               "indices_undefined": reason, "conf_level": 0.95,
+               "case": {k: (list(v) if isinstance(v, tuple) else v) for k, v in case.items()}}
+        print(json.dumps(out, indent=2, allow_nan=False))
+    else:
+        _print_uq(kind, case, facs, study, stats, indices, reason)
+    if args.csv is not None:
+        print(f"wrote {args.csv}: {study.runs} runs", file=sys.stderr)
+    return 0
+
+
+def _print_uq(kind, case, facs, study, stats, indices, reason):
+    shown = ", ".join(f"{k} = {v:g}" for k, v in case.items()
+                      if k in ("q0", "dq0", "q10", "q20", "dq10", "dq20") and v is not None)
+    print(f"uncertainty of the stopping time, {kind}" + (" pendulum" if kind != "chain" else "")
+          + (f" ({shown})" if shown else "") + f", method {study.method}")
+    kinds = sorted({f.describe() for f in facs})
+    print(f"  inputs: {', '.join(f.name for f in facs)}; {'; '.join(kinds)} around their "
+          f"values; {study.n_base} base samples, {study.runs} runs, seed {study.seed}")
+    if "mean" in stats:
+        print(f"  stopping time over {stats['draws']} independent draws: mean {stats['mean']:.6f}"
+              f" s, sd {stats['sd']:.6f} s, 5-95 %: {stats['q05']:.6f} to {stats['q95']:.6f} s")
+    if stats["without_stopping_time"]:
+        print(f"  {stats['without_stopping_time']} of {stats['draws']} draws have no stopping "
+              f"time: " + "; ".join(f"{m} ({k} runs)" for m, k in study.messages[0].items()))
+    if indices is None:
+        print(f"  no Sobol indices: {reason}")
+        return
+    print("  Sobol indices, 95 % bootstrap intervals:")
+    print(f"    {'input':<16} {'S1 (first order)':>18} {'ST (total)':>18}")
+    for i in indices:
+        print(f"    {i.name:<16} {i.S1:>9.4f} ± {i.S1_conf:<6.4f} {i.ST:>9.4f} ± {i.ST_conf:<6.4f}")
 
 
 def _inputs(args, kind):
@@ -401,6 +566,11 @@ def _run_sweep(args):
     jobs = _check_jobs(args.jobs)
     valid = [c for c, r in zip(cases, reasons, strict=True) if r is None]
     seconds = estimate_seconds(kind, valid, args.method, jobs)
+    if args.scheduler is not None:
+        from .cluster import check_address
+
+        args.scheduler = check_address(args.scheduler)
+        seconds = 0.0  # the cluster's size is not known here: no estimate, no --yes
     if seconds > CONFIRM_SECONDS and not args.yes:
         raise ParameterError(f"this sweep is estimated at {format_duration(seconds)} on {jobs} "
                              f"process{'es' if jobs > 1 else ''} ({len(valid)} cases); add "
@@ -410,7 +580,8 @@ def _run_sweep(args):
               f"process{'es' if jobs > 1 else ''}", file=sys.stderr, flush=True)
     progress = None if args.progress == "auto" else args.progress
     counts = run_sweep(kind, axes, args.csv, method=args.method, until_rest=args.until_rest,
-                       jobs=jobs, resume=args.resume, progress=progress, isolate=True)
+                       jobs=jobs, resume=args.resume, progress=progress, isolate=True,
+                       scheduler=args.scheduler)
     invalid = f", {counts['invalid']} invalid (status -1)" if counts["invalid"] else ""
     print(f"wrote {args.csv}: {counts['cases']} cases ({counts['computed']} computed, "
           f"{counts['reused']} reused{invalid})", file=sys.stderr)
@@ -460,7 +631,7 @@ def _main(argv):
     try:
         args = parser.parse_args(_join_negative_values(argv))
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,
-               "sweep": _run_sweep, "chain": _run_chain}
+               "sweep": _run_sweep, "chain": _run_chain, "uq": _run_uq}
         return run[args.command](args)
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)

@@ -77,7 +77,7 @@ from .params import ParameterError, check_count, check_flag, check_number
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
-           "remove_temp_files", "PROGRESS_MODES"]
+           "remove_temp_files", "PROGRESS_MODES", "write_cases"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -887,15 +887,20 @@ class _Progress:
             self.bar.close()
 
 
-def _run_jobs(work, jobs, progress, isolate=False):
+def _run_jobs(work, jobs, progress, isolate=False, scheduler=None):
     """Rows (summaries) of the cases in ``work``, in order, on ``jobs`` processes (in this
-    process when ``jobs`` is 1, or the cases are few, unless ``isolate``)."""
+    process when ``jobs`` is 1, or the cases are few, unless ``isolate``), or on the Dask
+    cluster whose scheduler is at ``scheduler`` (:mod:`granlib.cluster`)."""
     if not work:
         return []
     bar = _Progress(len(work), progress)
     results = [None] * len(work)
     try:
-        if not isolate and (jobs == 1 or len(work) < 4):  # not worth starting processes
+        if scheduler is not None:
+            from .cluster import run_on_cluster
+
+            results = run_on_cluster(scheduler, _row, work, bar.update)
+        elif not isolate and (jobs == 1 or len(work) < 4):  # not worth starting processes
             for i, w in enumerate(work):
                 results[i] = _row(w)
                 bar.update()
@@ -914,12 +919,14 @@ def _run_jobs(work, jobs, progress, isolate=False):
     return results
 
 
-def _rows_of(kind, cases, reasons, method, until_rest, jobs, progress, isolate, reused=None):
+def _rows_of(kind, cases, reasons, method, until_rest, jobs, progress, isolate, reused=None,
+             scheduler=None):
     """Every case's row: reused, invalid or computed."""
     reused = reused or {}
     todo = [i for i, r in enumerate(reasons) if r is None and i not in reused]
     work = [(kind, cases[i], method, until_rest) for i in todo]
-    computed = dict(zip(todo, _run_jobs(work, jobs, progress, isolate), strict=True))
+    computed = dict(zip(todo, _run_jobs(work, jobs, progress, isolate, scheduler),
+                        strict=True))
     rows = []
     for i, reason in enumerate(reasons):
         if i in reused:
@@ -943,15 +950,27 @@ def _chain_cell(name, value):
 
 def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
               until_rest: bool = False, jobs: int | None = None, resume: bool = False,
-              progress=False, isolate: bool = False) -> dict:
+              progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
     """Run the grid and write ``out`` atomically.  Returns counts of the cases, the rows
     computed, reused and invalid.
 
     ``progress`` is one of :data:`PROGRESS_MODES`, True (a bar on a terminal, lines
     otherwise), False or None (the same as True).  ``isolate`` runs even ``jobs=1`` on a worker
     process (the command line does, so that a signal can stop any case at once).
+    ``scheduler``: the address of a Dask scheduler (``tcp://host:8786``) to run the cases on
+    its workers instead (:mod:`granlib.cluster`; the file is the same byte for byte).
     """
     cases, reasons = checked_grid(kind, axes, method, until_rest)
+    return write_cases(kind, cases, reasons, out, method, until_rest, jobs, resume, progress,
+                       isolate, scheduler)
+
+
+def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = "events",
+                until_rest: bool = False, jobs: int | None = None, resume: bool = False,
+                progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
+    """:func:`run_sweep` on a list of cases already checked (``reasons[i]``: None, or why
+    case ``i`` is invalid, as :func:`checked_grid` gives them), in their order: the engine of
+    the sweeps and of the uncertainty studies (:mod:`granlib.uncertainty`)."""
     target = _target(out)
     jobs = _check_jobs(jobs)
     check_flag("resume", resume)
@@ -972,7 +991,7 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
             if old is not None and reasons[i] is None:
                 reused[i] = old
     rows, n_computed = _rows_of(kind, cases, reasons, method, until_rest, jobs, progress,
-                                isolate, {i: None for i in reused})
+                                isolate, {i: None for i in reused}, scheduler)
 
     extra = set()
     for i, row in enumerate(rows):
@@ -1000,14 +1019,16 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
 
 
 def sweep_rows(kind: str, axes: dict, method: str = "events", until_rest: bool = False,
-               jobs: int | None = None, progress=False) -> list[tuple[dict, dict]]:
+               jobs: int | None = None, progress=False,
+               scheduler: str | None = None) -> list[tuple[dict, dict]]:
     """Run the grid in memory: ``[(case inputs, --json summary), ...]`` in grid order; an
     invalid combination's summary has ``status`` :data:`INVALID` and the reason in
     ``message``."""
     cases, reasons = checked_grid(kind, axes, method, until_rest)
     jobs = _check_jobs(jobs)
     progress = _check_progress(progress)
-    rows, _ = _rows_of(kind, cases, reasons, method, until_rest, jobs, progress, False)
+    rows, _ = _rows_of(kind, cases, reasons, method, until_rest, jobs, progress, False,
+                       scheduler=scheduler)
     return list(zip(cases, rows, strict=True))
 
 
