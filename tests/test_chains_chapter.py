@@ -280,3 +280,26 @@ def test_notebook_refuses_bad_parameters(tmp_path):
     with pytest.raises(papermill.PapermillExecutionError,
                        match=r"impact_velocities\[0\] must be in \(0, 20\]"):
         _execute(tmp_path, dict(impact_velocities=[25.0]))
+
+
+def test_energy_against_the_impact_speed(results):
+    def grows(values):
+        return all(b > a for a, b in zip(values[:-1], values[1:], strict=True))
+
+    drag_grows = {f: [] for f in cs.FAMILIES}
+    for family in cs.FAMILIES:
+        for n in range(1 if family == "equal" else 2, 7):
+            rs = runs(results, family, n)
+            total = [-sum(r["work"].values()) for r in rs]
+            assert grows(total), (family, n)  # the bed takes more, the faster the impact
+            if grows([(r["work"]["drag_h"] + r["work"]["drag_v"]) / -t
+                      for r, t in zip(rs, total, strict=True)]):
+                drag_grows[family].append(n)
+    assert drag_grows == {"equal": [1, 4, 5, 6], "split_upper": []}
+    # the slowest impact with the striking link kept: the horizontal terms take most
+    slow = runs(results, "split_upper", 2)[0]
+    assert (slow["work"]["static_h"] + slow["work"]["drag_h"]) / sum(slow["work"].values()) > 0.5
+    chain, q0 = cs.study_chain("split_upper", 2)
+    r = simulate_chain(q0, cs.rigid_impact_rates(chain, q0, SPEEDS[0]), chain)
+    sliding = sum(ph.end - ph.start for ph in r.phases if ph.regime == "sliding z")
+    assert sliding > 0.5 * r.t[-1]
