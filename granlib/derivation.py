@@ -205,9 +205,14 @@ def derive_chain(n: int) -> ChainDerivation:
     The same vectors as the paper's single and double pendulum (x right, z down, link angles
     from the z axis), with the equations from Lagrange's formalism rather than Newton-Euler:
 
-    .. math::  \\frac{d}{dt}\\frac{\\partial T}{\\partial \\dot q_i}
-               - \\frac{\\partial T}{\\partial q_i} + \\frac{\\partial V}{\\partial q_i}
-               = \\left(J_E^T F\\right)_i, \\qquad J_E = \\partial V_E / \\partial \\dot q,
+    .. math::
+
+        \\begin{aligned}
+        &\\frac{d}{dt}\\frac{\\partial T}{\\partial \\dot q_i}
+        - \\frac{\\partial T}{\\partial q_i} + \\frac{\\partial V}{\\partial q_i} \\\\
+        &\\qquad = \\left(J_E^T F\\right)_i, \\\\
+        &J_E = \\partial V_E / \\partial \\dot q,
+        \\end{aligned}
 
     F = (F_x, F_z) the resistance at E.  ``V_E`` is the velocity of the material point of link
     n at E (E's distance ``L_E`` along the link frozen, as in the paper's reading for one and

@@ -13,8 +13,8 @@ written out here:
 * 12 stages per step attempt, the step's end state from the 8th-order weights, and one more
   evaluation there (the first stage of the next step, FSAL);
 * the error norm that combines the embedded 5th- and 3rd-order estimates,
-  :math:`\|e\| = |h|\,\|e_5\|^2 / \sqrt{N(\|e_5\|^2 + 0.01\|e_3\|^2)}` with the
-  componentwise scale :math:`\mathrm{atol} + \mathrm{rtol}\max(|y_n|, |y_{n+1}|)`;
+  :math:`\|e\| = |h|\,\|e_5\|^2 / \sqrt{N D}`, :math:`D = \|e_5\|^2 + 0.01\|e_3\|^2`, with
+  the componentwise scale :math:`\mathrm{atol} + \mathrm{rtol}\max(|y_n|, |y_{n+1}|)`;
 * the step-size control: factor :math:`0.9\,\|e\|^{-1/8}`, at most 10 after an accepted step
   (at most 1 right after a rejection), at least 0.2 after a rejected one, the step clipped to
   ``max_step`` and to the end of the interval, failure once it falls below 10 spacings of the
@@ -761,8 +761,13 @@ class DenseSolution:
     earlier step; times outside ``[ts[0], ts[-1]]`` are extrapolated from the first or last
     step, as scipy does), where with ``x = (t - ts[i]) / hs[i]``
 
-    .. math::  y(t) = y_i + x(F_0 + (1-x)(F_1 + x(F_2 + (1-x)(F_3 + x(F_4 + (1-x)(F_5
-               + x F_6)))))),
+    .. math::
+
+        \\begin{aligned}
+        y(t) = y_i + x(&F_0 + (1-x)(F_1 \\\\
+            &+ x(F_2 + (1-x)(F_3 \\\\
+            &+ x(F_4 + (1-x)(F_5 + x F_6)))))),
+        \\end{aligned}
 
     evaluated in that nesting (scipy's ``Dop853DenseOutput``).
 

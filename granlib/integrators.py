@@ -13,9 +13,11 @@ Classical Runge-Kutta (Kutta, 1901), order 4, Butcher tableau
 
 .. math::
 
-    c = (0, \tfrac12, \tfrac12, 1),\quad
-    a_{21} = a_{32} = \tfrac12,\ a_{43} = 1,\quad
-    b = (\tfrac16, \tfrac13, \tfrac13, \tfrac16).
+    \begin{aligned}
+    c &= (0, \tfrac12, \tfrac12, 1), \\
+    a_{21} &= a_{32} = \tfrac12,\quad a_{43} = 1, \\
+    b &= (\tfrac16, \tfrac13, \tfrac13, \tfrac16).
+    \end{aligned}
 """
 
 from __future__ import annotations
