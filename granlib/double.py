@@ -2,7 +2,11 @@ r"""The double pendulum striking the bed (Eq. 6-7 of the paper) and its two solu
 
 State ``y = (q1, q2, q1', q2')`` (rad, rad/s).  The generated Eq. (6)-(7) read
 
-.. math::  A(q)\,\ddot q = b(q, \dot q) + B(q)\,F, \qquad F = (F_x, F_z),
+.. math::
+
+    A(q)\,\ddot q = b(q, \dot q) + B(q)\,F,
+
+    F = (F_x, F_z),
 
 with A the (symmetric) mass matrix and :math:`B = J^T`, J the Jacobian of the velocity of the
 material point of link 2 at E, :math:`V_E = J \dot q`.  The 2x2 systems are solved in closed

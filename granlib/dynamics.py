@@ -3,7 +3,11 @@ r"""Kinematics and dynamics of a chain of n links, compiled for each n from the 
 The generated equations (:func:`granlib.derivation.derive_chain`,
 ``granlib/_generated_chain.py``) read
 
-.. math::  M(q)\,\ddot q = f(q, \dot q) + J_E(q)^T F, \qquad F = (F_x, F_z),
+.. math::
+
+    M(q)\,\ddot q = f(q, \dot q) + J_E(q)^T F,
+
+    F = (F_x, F_z),
 
 M the n x n mass matrix, J_E = dV_E/dq' the 2 x n Jacobian of the velocity of the material
 point of the last link at E, and F the resistance of Eq. (1)-(4) at E.  M q'' is solved by

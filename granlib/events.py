@@ -12,8 +12,13 @@ sliding mode that the 20-fold jump of the vertical static coefficient between pl
 withdrawing creates -- and the force component is the equivalent control that keeps it at
 zero, which must lie within the static bounds.  With
 
-.. math::  \dot V_E = a_0 + W F, \qquad W = J_E M^{-1} J_E^T, \quad
-           a_0 = J_E M^{-1} f + \dot J_E \dot q,
+.. math::
+
+    \begin{aligned}
+    \dot V_E &= a_0 + W F, \\
+    W &= J_E M^{-1} J_E^T, \\
+    a_0 &= J_E M^{-1} f + \dot J_E \dot q,
+    \end{aligned}
 
 the held components' force solves the 1 x 1 or 2 x 2 system :math:`(a_0 + W F)_h = 0`.  Each
 regime is integrated with scipy's DOP853 (rtol 1e-11) with the regime frozen; its end (a
