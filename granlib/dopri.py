@@ -764,9 +764,10 @@ class DenseSolution:
     .. math::
 
         \\begin{aligned}
-        y(t) = y_i + x(&F_0 + (1-x)(F_1 \\\\
-            &+ x(F_2 + (1-x)(F_3 \\\\
-            &+ x(F_4 + (1-x)(F_5 + x F_6)))))),
+        y(t) &= y_i + x(F_0 + (1-x)(F_1 \\\\
+             &\\quad + x(F_2 + (1-x)(F_3 \\\\
+             &\\quad + x(F_4 + (1-x)(F_5 \\\\
+             &\\quad + x F_6)))))),
         \\end{aligned}
 
     evaluated in that nesting (scipy's ``Dop853DenseOutput``).
