@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements.lock
 
-.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps
+.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test
 
 all: book
 
@@ -37,8 +37,20 @@ lock:
 # this Makefile calls and the Debian package that provides it (tests/test_environment.py
 # checks that every system binary the test suite calls is listed here).
 SYSTEM_DEPS := \
-	chromium:chromium
-SYSTEM_PACKAGES = $(sort $(foreach dep,$(SYSTEM_DEPS),$(lastword $(subst :, ,$(dep)))))
+	chromium:chromium \
+	xelatex:texlive-xetex \
+	latexmk:latexmk \
+	pdftotext:poppler-utils \
+	pdfinfo:poppler-utils \
+	pdfimages:poppler-utils \
+	pdftoppm:poppler-utils
+# Debian packages without a binary of their own that the PDF needs: the LaTeX packages of
+# Sphinx's and Jupyter Book's LaTeX (fncychap, tabulary, changepage, pgfplots, unicode-math ...)
+# and the fonts (FreeSerif/FreeSans/FreeMono, Latin Modern Math).
+SYSTEM_DATA_PACKAGES := texlive-latex-recommended texlive-latex-extra texlive-fonts-recommended \
+	texlive-pictures fonts-freefont-otf fonts-lmodern
+SYSTEM_PACKAGES = $(sort $(foreach dep,$(SYSTEM_DEPS),$(lastword $(subst :, ,$(dep)))) \
+	$(SYSTEM_DATA_PACKAGES))
 USER_ID ?= $(shell id -u)
 
 # Installs the missing ones with apt-get when run as root; otherwise fails with one line that
@@ -77,6 +89,19 @@ book: $(STAMP)
 	$(NB_ENV) $(VENV)/bin/jupyter-book build . --all -W -n --keep-going
 	@echo "The book is built: open $(CURDIR)/_build/html/index.html"
 
+# The PDF, from the same executed notebooks as the HTML: after `make book` the LaTeX builder
+# reuses the book's environment (_build/.doctrees, nothing re-executed); on its own it executes
+# them first.  XeLaTeX via latexmk (Debian's TeX Live, `make system-deps`), into
+# _build/latex/granlib.pdf; warnings are errors here too.
+pdf: system-deps $(STAMP)
+	$(NB_ENV) $(VENV)/bin/jupyter-book build . --builder pdflatex -W -n --keep-going
+	@echo "The PDF is built: $(CURDIR)/_build/latex/granlib.pdf"
+
+# Tests of the built PDF and of the built book's API reference (marker `built`).
+pdf-test: system-deps $(STAMP)
+	GRANLIB_BUILT_TEST=1 $(NB_ENV) $(PY) -m pytest -q -m built tests/test_pdf.py \
+		tests/test_api_reference.py -p no:cacheprovider
+
 # nbval on the stored notebooks (only the '# NBVAL_CHECK_OUTPUT' cells are compared).
 notebooks: $(STAMP)
 	$(NB_ENV) $(PY) -m pytest --nbval-lax --nbval-current-env \
@@ -87,17 +112,19 @@ book-test: system-deps $(STAMP)
 	GRANLIB_BROWSER_TEST=1 $(NB_ENV) $(PY) -m pytest -q -m browser tests/test_book.py \
 		tests/test_explore.py -p no:cacheprovider
 
-# The unit tests without the browser test (it needs the fresh build).
+# The unit tests without the tests of the built book (browser, built: they need the build).
 unit-tests: $(STAMP)
-	$(NB_ENV) $(PY) -m pytest -q -m "not browser"
+	$(NB_ENV) $(PY) -m pytest -q -m "not browser and not built"
 
 # System packages and the venv, then the unit tests, nbval and the book build side by side
 # (TEST_JOBS at once, each one's output printed when it ends: on 2 cores this saves minutes
-# of wall time; TEST_JOBS=1 runs them one after the other), then the browser test on the book.
+# of wall time; TEST_JOBS=1 runs them one after the other), then the PDF from the book's
+# environment beside the browser test, then the tests of the PDF and of the API reference.
 TEST_JOBS ?= 2
 test: system-deps $(STAMP)
 	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target unit-tests notebooks book
-	$(MAKE) --no-print-directory book-test
+	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target book-test pdf
+	$(MAKE) --no-print-directory pdf-test
 
 lint: $(STAMP)
 	$(PY) -m ruff check granlib tests benchmarks

@@ -67,11 +67,15 @@ html:
   favicon: book/_static/favicon.svg
   home_page_in_navbar: true
 
+# The PDF (`make pdf`): Jupyter Book's LaTeX builder with sphinx-jupyterbook-latex (XeLaTeX,
+# parts and chapters from _toc.yml, the code of cells folded in the HTML left out).
 latex:
   latex_documents:
     targetname: granlib.tex
 
 sphinx:
+  local_extensions:
+    granlib_book: book/_ext
   config:
     # The full extension list (it replaces Jupyter Book's default list rather than extending
     # it, as `extra_extensions` would): Jupyter Book's defaults minus sphinx_thebe, which is
@@ -93,7 +97,11 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
       - sphinx.ext.viewcode
+      - granlib_book
     numfig: true
+    # figures, tables and equations numbered through the book, 1, 2, ..., in the PDF as in the
+    # HTML (not chapter.number)
+    numfig_secnum_depth: 0
     math_numfig: true
     math_eqref_format: "({number})"
     bibtex_reference_style: author_year
@@ -119,5 +127,46 @@ sphinx:
     # time (the Explore chapter loads it; no CDN)
     html_static_path: [book/_static,
                        .venv/lib/python3.11/site-packages/plotly/package_data/plotly.min.js]
+    # the primary sidebar: the theme's, then the indices (book/_templates/granlib-indices.html)
+    templates_path: [book/_templates]
+    html_sidebars:
+      "**": [navbar-logo.html, icon-links.html, search-button-field.html, sbt-sidebar-nav.html,
+             granlib-indices.html]
     html_css_files: [granlib.css]
     intersphinx_mapping: {}
+    # The book's own extension (book/_ext/granlib_book.py): the citation from CITATION.cff.
+    # API reference (book/api/): a reference to a granlib object that does not resolve fails
+    # the build (-n -W); names of other projects cannot be resolved offline (no intersphinx
+    # inventory may be fetched), so they alone are let through.
+    nitpick_ignore_regex:
+      - ["py:(class|exc|obj|data|func|meth|attr|mod)",
+         "(numpy|np|scipy|sympy|sp|matplotlib|plt|argparse|collections|typing|pathlib|os|dataclasses|concurrent|multiprocessing|subprocess|signal|enum|math|numba|tqdm|IPython|io)(\\..*)?"]
+      # a dotless lowercase target is a builtin (float, dict), a shape ("shape (n, m + 1)")
+      # or prose in a type, never a granlib class (CamelCase, or dotted)
+      - ["py:(class|exc|obj)", "[a-z_][\\w +\\-]*"]
+      - ["py:(class|exc|obj)",
+         "(None|Callable|Iterable|Iterator|Sequence|Mapping|ValueError|TypeError|RuntimeError|KeyError|OSError|Exception|KeyboardInterrupt|NamedTuple|Path|Figure|Axes|Animation|FuncAnimation|Expr|Symbol|Matrix|OdeSolution|OdeResult)"]
+    # PDF: XeLaTeX's index with makeindex (Debian's xindy is a separate package the book does
+    # not need); jupyterBook.cls loads bbm, which Debian ships only in texlive-fonts-extra
+    # (1.4 GB): book/_latex/bbm.sty stands in for it.
+    latex_use_xindy: false
+    latex_additional_files: [book/_latex/bbm.sty]
+    latex_show_urls: "no"
+    latex_elements:
+      papersize: a4paper
+      pointsize: 10pt
+      # Figures at the text's width. Code small; tables (as wide as the HTML column, where
+      # they scroll if they must) in a small font with narrow gaps and columns no narrower
+      # than a number of nine digits, so that none runs into the margin; a code name may
+      # break after an underscore, and a paragraph with long unbreakable words stretches its
+      # spaces instead of overflowing.
+      preamble: |
+        \setkeys{Gin}{width=\linewidth}
+        \fvset{fontsize=\small}
+        \AtBeginEnvironment{tabulary}{\footnotesize\setlength{\tabcolsep}{3pt}}
+        \AtBeginEnvironment{longtable}{\footnotesize\setlength{\tabcolsep}{3pt}}
+        \setlength{\emergencystretch}{3em}
+        \setlength{\tymin}{48pt}
+        \let\granlibunderscore\textunderscore
+        \DeclareRobustCommand{\_}{\granlibunderscore\ifmmode\else\penalty\exhyphenpenalty\hskip0pt\relax\fi}
+        \AtBeginDocument{\pdfstringdefDisableCommands{\def\_{\textunderscore}}}

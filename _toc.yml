@@ -25,3 +25,15 @@ parts:
     chapters:
       - file: book/rerun
       - file: book/references
+  - caption: Reference
+    chapters:
+      - file: book/api/index
+        sections:
+          - file: book/api/params
+          - file: book/api/forces
+          - file: book/api/derivation
+          - file: book/api/models
+          - file: book/api/integrators
+          - file: book/api/studies
+          - file: book/api/figures
+          - file: book/api/cli

@@ -101,6 +101,15 @@ EXPECTED_TABLES = {
     "notebooks/conclusion": 1,  # the answer, case by case
     "book/rerun": 2,  # parameters of the two model chapters
     "book/references": 0,
+    "book/api/index": 1,  # the package's top-level names
+    "book/api/params": 0,
+    "book/api/forces": 0,
+    "book/api/derivation": 0,
+    "book/api/models": 0,
+    "book/api/integrators": 0,
+    "book/api/studies": 0,
+    "book/api/figures": 0,
+    "book/api/cli": 0,
 }
 
 #: Fewest typeset equations on the model page: the four display equations Eq. (1)-(4).
