@@ -41,7 +41,7 @@ _ADDRESS = re.compile(r"^(?:(tcp|tls|inproc)://)?(\[[0-9a-fA-F:]+\]|[A-Za-z0-9_.
 
 def check_address(address) -> str:
     """``address`` as Dask writes it (``tcp://host:port``; a bare ``host:port`` gets
-    ``tcp://``); raises :class:`ParameterError` unless it is one."""
+    ``tcp://``); raises :class:`~granlib.params.ParameterError` unless it is one."""
     allowed = "scheduler must be a Dask scheduler's address, tcp://HOST:PORT"
     if not isinstance(address, str):
         raise ParameterError(f"{allowed} (got {address!r})")
@@ -70,9 +70,10 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
     progress bar's update).
 
     ``func`` must be importable on the workers (a module-level function of granlib) and
-    should not raise (:func:`granlib.sweep._row` turns an exception into a row).  Raises
-    :class:`ParameterError` when the scheduler cannot be reached, has no worker or a worker
-    runs another granlib model, and RuntimeError when a batch is lost for good.
+    should not raise (``granlib.sweep._row`` turns an exception into a row).  Raises
+    :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, has no
+    worker or a worker runs another granlib model, and RuntimeError when a batch is lost for
+    good.
     """
     address = check_address(address)
     if not work:

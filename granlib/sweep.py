@@ -969,7 +969,7 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
                 until_rest: bool = False, jobs: int | None = None, resume: bool = False,
                 progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
     """:func:`run_sweep` on a list of cases already checked (``reasons[i]``: None, or why
-    case ``i`` is invalid, as :func:`checked_grid` gives them), in their order: the engine of
+    case ``i`` is invalid, as ``checked_grid`` gives them), in their order: the engine of
     the sweeps and of the uncertainty studies (:mod:`granlib.uncertainty`)."""
     target = _target(out)
     jobs = _check_jobs(jobs)

@@ -56,6 +56,7 @@ DEFAULT_RANGE = 0.3
 MAX_RANGE = 0.6
 #: Smallest and largest number of base samples (powers of two, for the Sobol' sequence).
 MIN_N_BASE = 8
+#: The largest number of base samples.
 MAX_N_BASE = 16384
 
 #: Per model: the impact conditions and bed density that may be varied besides the
