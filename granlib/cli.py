@@ -262,6 +262,14 @@ def _seed(text):
                                          f"{text!r})") from None
 
 
+def _resamples(text):
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"resamples must be an integer in [10, 10000] (got "
+                                         f"{text!r})") from None
+
+
 def _add_uq_parser(sub):
     from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE
 
@@ -295,7 +303,7 @@ def _add_uq_parser(sub):
                             "(x/÷ 1 + r at 2 sd), around each value [default: uniform]")
         p.add_argument("--seed", type=_seed, default=0,
                        help="seed of the scrambled Sobol' sequence [default: 0]")
-        p.add_argument("--resamples", type=_n_base, default=500,
+        p.add_argument("--resamples", type=_resamples, default=500,
                        help="bootstrap resamples of the confidence intervals, in [10, "
                             "10000] [default: 500]")
         p.add_argument("--csv", default=None,
@@ -376,7 +384,8 @@ def _run_uq(args):
     else:
         _print_uq(kind, case, facs, study, stats, indices, reason)
     if args.csv is not None:
-        print(f"wrote {args.csv}: {study.runs} runs", file=sys.stderr)
+        print(f"wrote {args.csv}: {study.runs} runs ({study.computed} computed, "
+              f"{study.reused} reused)", file=sys.stderr)
     return 0
 
 

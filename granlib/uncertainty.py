@@ -264,6 +264,9 @@ class Study:
     times: np.ndarray
     messages: list = field(default_factory=list)
     method: str = "events"
+    #: Runs computed and reused from an earlier ``csv`` file (``resume``).
+    computed: int = 0
+    reused: int = 0
 
     @property
     def runs(self) -> int:
@@ -396,7 +399,7 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     >>> s.runs, [i.name for i in s.sobol()]
     (32, ['beta', 'eta_h'])
     """
-    from .sweep import FAILED, INVALID, _check_jobs, _check_progress, _rows_of, read_rows, \
+    from .sweep import FAILED, _check_jobs, _check_progress, _rows_of, read_rows, \
         write_cases
 
     if kind not in (*INPUTS, "chain"):
@@ -422,16 +425,17 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
         except ParameterError as exc:
             reasons.append(str(exc))
     if csv is not None:
-        write_cases(kind, runs, reasons, csv, method, False, jobs, resume, mode, isolate,
-                    scheduler)
+        counts = write_cases(kind, runs, reasons, csv, method, False, jobs, resume, mode,
+                             isolate, scheduler)
         _, rows = read_rows(csv)
         times = [float(r["stopping_time"]) if r["stopping_time"] != "" else math.nan
                  for r in rows]
         status = [int(r["status"]) for r in rows]
         messages = [r["message"] for r in rows]
     else:
-        rows, _ = _rows_of(kind, runs, reasons, method, False, jobs, mode, isolate,
-                           scheduler=scheduler)
+        rows, computed = _rows_of(kind, runs, reasons, method, False, jobs, mode, isolate,
+                                  scheduler=scheduler)
+        counts = {"computed": computed, "reused": 0}
         times = [math.nan if r.get("stopping_time") is None else float(r["stopping_time"])
                  for r in rows]
         status = [int(r["status"]) for r in rows]
@@ -439,11 +443,11 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     if FAILED in status:
         i = status.index(FAILED)
         raise RuntimeError(f"run {i + 1} of the study failed: {messages[i]}")
-    del INVALID
     k = len(cases)
     times = np.array(times, dtype=float).reshape(len(multipliers), k)
-    counts = [{} for _ in cases]
+    missing = [{} for _ in cases]
     for i, (t, m) in enumerate(zip(times.ravel(), messages, strict=True)):
         if math.isnan(t):
-            counts[i % k][m] = counts[i % k].get(m, 0) + 1
-    return Study(kind, facs, cases, n_base, seed, multipliers, times, counts, method)
+            missing[i % k][m] = missing[i % k].get(m, 0) + 1
+    return Study(kind, facs, cases, n_base, seed, multipliers, times, missing, method,
+                 counts["computed"], counts["reused"])
