@@ -330,7 +330,8 @@ class Study:
             warnings.simplefilter("ignore")
             res = sobol.analyze(_problem(self.factors), y, calc_second_order=False,
                                 num_resamples=num_resamples, conf_level=conf_level,
-                                seed=seed)
+                                # a generator: SALib leaves its resampling unseeded for seed 0
+                                seed=np.random.default_rng(_check_seed(seed)))
         return [SobolIndices(f.name, float(res["S1"][i]), float(res["S1_conf"][i]),
                              float(res["ST"][i]), float(res["ST_conf"][i]))
                 for i, f in enumerate(self.factors)]

@@ -227,3 +227,11 @@ def test_cli_uq_sigterm_leaves_no_file(tmp_path):
             proc.wait()
     assert "interrupted by SIGTERM" in proc.stderr.read()
     assert os.listdir(tmp_path) == []
+
+
+def test_confidence_intervals_are_reproducible_for_every_seed():
+    # SALib leaves its bootstrap unseeded for seed=0: granlib passes a generator
+    s = _study_of(lambda x: x[:, 0] + x[:, 1] * x[:, 2], n_base=64)
+    for seed in (0, 1):
+        assert s.sobol(seed=seed) == s.sobol(seed=seed)
+    assert s.sobol(seed=0) != s.sobol(seed=1)
