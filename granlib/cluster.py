@@ -52,6 +52,23 @@ def check_address(address) -> str:
     return f"{scheme}://{match.group(2)}:{int(match.group(3))}"
 
 
+def _check_listening(address):
+    """Refuse at once a ``tcp://`` address where nothing listens (Dask would retry until its
+    timeout)."""
+    import socket
+
+    scheme, rest = address.split("://", 1)
+    if scheme != "tcp":
+        return
+    host, port = rest.rsplit(":", 1)
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT).close()
+    except OSError as exc:
+        raise ParameterError(f"scheduler: cannot reach the Dask scheduler at {address} "
+                             f"({exc.strerror or exc}); start one with 'dask scheduler' or "
+                             f"check --scheduler") from None
+
+
 def _run_batch(func, start, items):
     """On a worker: ``func`` on each item; the worker's model version comes back too."""
     from .cases import model_version
@@ -89,6 +106,7 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
     from .cases import model_version
 
     version = model_version()
+    _check_listening(address)
     with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"}):
         try:
             client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
