@@ -17,6 +17,7 @@ parts:
       - file: notebooks/energy
       - file: notebooks/sweeps
       - file: notebooks/sensitivity
+      - file: notebooks/uncertainty
       - file: notebooks/animation
       - file: notebooks/explore
       - file: notebooks/chains

@@ -95,6 +95,7 @@ EXPECTED_TABLES = {
     "notebooks/energy": 1,  # energy per resistance term
     "notebooks/sweeps": 0,
     "notebooks/sensitivity": 1,  # elasticities of the stopping time
+    "notebooks/uncertainty": 3,  # stopping-time spread; Sobol indices and elasticities; P(sooner)
     "notebooks/animation": 0,
     "notebooks/explore": 0,  # interactive figures only
     "notebooks/chains": 4,  # the chains; equal links; the striking link kept; energy per term
