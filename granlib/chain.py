@@ -29,6 +29,7 @@ never be met, or be met at a turning point of the links above a tip the sand alr
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -45,6 +46,7 @@ from .integrators import (
     PiecewiseSolution,
     SimulationResult,
     instability_tolerance,
+    jit,
 )
 from .params import (
     MAX_SWITCHES,
@@ -185,6 +187,45 @@ def mass_jacobian(y, p):
     return o[:nn].reshape(n, n).copy(), np.vstack([o[nn + n:nn + 2 * n], o[nn + 2 * n:nn + 3 * n]])
 
 
+@functools.cache
+def compiled_regime(n):
+    """The regime's right-hand side and event function of an n-link chain for
+    :func:`granlib.dopri.solve` (:class:`granlib.events.RegimeModel`'s ``compiled``)."""
+    k = kernels(n)
+    # plain (register_jitable) functions only in the closures: see granlib.dynamics
+    terms_of, tip_rate_of, depth_of = k.regime_terms_of, k.tip_rate_of, k.joint_depth_of
+    lay = 3 * n + 6  # the force in the regime terms
+
+    def regime_rhs_c(t, y, args, out):
+        m = args.size
+        r = terms_of(y, args, args[m - 4], args[m - 3])
+        fx, fz = r[lay], r[lay + 1]
+        for i in range(n):
+            out[i] = y[n + i]
+            out[n + i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
+
+    def regime_events_c(t, y, args, out):
+        m = args.size
+        r = terms_of(y, args, args[m - 4], args[m - 3])
+        fx, fz = r[lay], r[lay + 1]
+        qdd = np.empty(n)
+        for i in range(n):
+            qdd[i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
+        depths = np.empty(n - 1)
+        for j in range(n - 1):
+            depths[j] = depth_of(y, args, j)
+        events.fill_regime_events(out, n, y, r, qdd, tip_rate_of(y, args), depths, args)
+
+    for f in (regime_rhs_c, regime_events_c):
+        f.__qualname__ = f.__name__ = f"chain{n}_{f.__name__}"
+    return jit(regime_rhs_c), jit(regime_events_c)
+
+
+#: Whether ``events`` integrates its regimes with the compiled DOP853 of
+#: :mod:`granlib.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
+COMPILED_SOLVER = True
+
+
 def regime_model(p) -> RegimeModel:
     """The chain (packed parameters ``p``) as :mod:`granlib.events` sees it."""
     n = int(p[_N])
@@ -193,7 +234,8 @@ def regime_model(p) -> RegimeModel:
                        kinematics=k.kinematics, tip_rate=k.tip_rate,
                        mass_jacobian=mass_jacobian,
                        length=float(np.sum(p[_HEAD + n:_HEAD + 2 * n])),
-                       joint_depths=k.joint_depths if n >= 2 else None)
+                       joint_depths=k.joint_depths if n >= 2 else None,
+                       compiled=compiled_regime(n) if COMPILED_SOLVER else None)
 
 
 # --------------------------------------------------------------------------------------------

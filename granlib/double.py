@@ -105,6 +105,10 @@ DQ_MAX = 1000.0
 
 RTOL, ATOL = events.RTOL, events.ATOL
 
+#: Whether ``events`` integrates its regimes with the compiled DOP853 of
+#: :mod:`granlib.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
+COMPILED_SOLVER = True
+
 
 def pack(model: DoublePendulum, q10: float, q20: float) -> np.ndarray:
     """Packed float array of the model and the impact angles ``q10, q20`` (rad)."""
@@ -495,11 +499,37 @@ def _mass_jacobian(y, p):
     return np.array([[a11, a12], [a21, a22]]), np.array([[J11, J12], [J21, J22]])
 
 
+@jit
+def _regime_rhs_c(t, y, args, out):
+    # regime_rhs for granlib.dopri: args = p, mode_x, mode_z, threshold, surface
+    k = args.size
+    r = regime_rhs(t, y, args, args[k - 4], args[k - 3])
+    for i in range(4):
+        out[i] = r[i]
+
+
+_NO_JOINTS = np.empty(0)
+
+
+@jit
+def _regime_events_c(t, y, args, out):
+    # every event of the regime for granlib.dopri (events.compiled_events_layout); the
+    # double pendulum has no joint events
+    k = args.size
+    mx, mz = args[k - 4], args[k - 3]
+    r = regime_terms(y, args, mx, mz)
+    qdd = np.empty(2)
+    qdd[0] = r[0] + r[2] * r[12] + r[3] * r[13]
+    qdd[1] = r[1] + r[4] * r[12] + r[5] * r[13]
+    events.fill_regime_events(out, 2, y, r, qdd, _tip_rate(y, args), _NO_JOINTS, args)
+
+
 def regime_model(p) -> RegimeModel:
     """The double pendulum (packed parameters ``p``) as :mod:`granlib.events` sees it."""
     return RegimeModel(n=2, regime_terms=regime_terms, regime_rhs=regime_rhs, kinematics=_kin3,
                        tip_rate=_tip_rate, mass_jacobian=_mass_jacobian,
-                       length=float(p[_L1] + p[_L2]))
+                       length=float(p[_L1] + p[_L2]),
+                       compiled=(_regime_rhs_c, _regime_events_c) if COMPILED_SOLVER else None)
 
 
 def _bounds(r):

@@ -63,9 +63,10 @@ class Kernels(NamedTuple):
 
     ``rate_into(y, p, out, M, b)``: dy/dt with Sign[V_E] at ``y`` into ``out`` (``M``, ``b``
     work arrays (n, n), (n,)), returning ``(z_tip, deepest joint depth, mechanical energy)``
-    at ``y`` -- a plain (register_jitable) function for compiled callers, as ``info_of``
-    and ``joint_depth_of``; ``regime_terms(y, p, mode_x, mode_z)`` and ``regime_rhs(t, y,
-    p, mode_x, mode_z)`` (:mod:`granlib.events`); ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
+    at ``y`` -- a plain (register_jitable) function for compiled callers, as ``info_of``,
+    ``joint_depth_of``, ``regime_terms_of`` and ``tip_rate_of``; ``regime_terms(y, p,
+    mode_x, mode_z)`` and ``regime_rhs(t, y, p, mode_x, mode_z)`` (:mod:`granlib.events`);
+    ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
     ``tip_rate(y, p) -> dz_tip/dt``; ``state_info(y, p) -> (z_tip, deepest joint depth,
     energy)``; ``joint_depths(y, p)``; ``terms(y, p)``: the generated outputs as an array;
     ``info_of``: ``state_info`` for compiled callers.  ``kinematics``, ``tip_rate``,
@@ -83,6 +84,8 @@ class Kernels(NamedTuple):
     terms: object
     info_of: object
     joint_depth_of: object
+    regime_terms_of: object
+    tip_rate_of: object
 
 
 def _entry(n, func):
@@ -277,6 +280,13 @@ def kernels(n: int) -> Kernels:
         return out
 
     @impl
+    def tip_rate_of(y, p):
+        # the generated V_Ez with the surface put through the tip (q0 := q): E is the tip
+        q = y[:n]
+        return generated(q, y[n:2 * n], p[HEAD:HEAD + n], p[HEAD + n:HEAD + 2 * n], q,
+                         p[_G])[ovz]
+
+    @impl
     def joint_depth_of(y, p, j):
         return terms_of(y, p)[oj + j]
 
@@ -321,7 +331,8 @@ def kernels(n: int) -> Kernels:
         return terms(y, p)[oj:oj + n - 1]
 
     return Kernels(n, rate_into, regime_terms_entry, regime_rhs, kinematics, tip_rate,
-                   state_info, joint_depths, terms, info_of, joint_depth_of)
+                   state_info, joint_depths, terms, info_of, joint_depth_of, regime_terms,
+                   tip_rate_of)
 
 
 def offsets(n):

@@ -49,13 +49,16 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 
 from .integrators import (
+    MAX_RHS_EVALUATIONS,
     SURFACE_TOL,
     CountedRHS,
     Phase,
     guarded_solve_ivp,
     missed_crossing,
+    missed_crossing_compiled,
     trimmed,
 )
 from .integrators import event as _event
@@ -163,6 +166,13 @@ class RegimeModel:
     joint_depths : callable or None
         ``(y, p) -> depths (m)`` of the joints above the tip (positive below the surface);
         each reaching 0 ends the run with status :data:`JOINT_IN_BED`.
+    compiled : tuple or None
+        ``(rhs, events)``: the regime's right-hand side and all its event functions
+        (:func:`compiled_events_layout`) as compiled functions ``f(t, y, args, out)`` for
+        :func:`granlib.dopri.solve`, ``args`` being ``p`` followed by ``mode_x, mode_z,
+        threshold, surface`` (:func:`regime_args`).  With them each regime is integrated by
+        the compiled DOP853 of :mod:`granlib.dopri` (the same method as scipy's, step for
+        step); without, by scipy's ``solve_ivp``.
     """
 
     n: int
@@ -173,6 +183,7 @@ class RegimeModel:
     mass_jacobian: object
     length: float
     joint_depths: object = None
+    compiled: object = None
 
     @property
     def layout(self) -> Layout:
@@ -334,6 +345,118 @@ def _regime_events(model: RegimeModel, modes, threshold):
     return events, labels
 
 
+def regime_args(p, modes, threshold, length):
+    """The ``args`` of the compiled regime functions: ``p``, then ``mode_x, mode_z,
+    threshold, surface`` (the height above the surface past which the tip has left, m)."""
+    return np.concatenate([p, [modes[0], modes[1], threshold, SURFACE_TOL * length]])
+
+
+def compiled_events_layout(n, modes):
+    """(labels, directions, terminal) of the compiled event function of a regime.
+
+    The event function writes ``5n + 5`` values: for each component c of V_E two slots --
+    ``m V_c + VELOCITY_TOL`` and the constant 1 (never zero) when its mode m is +-1; its
+    equivalent force above the lower bound and below the upper one when it is held -- then
+    the tip's depth plus the surface tolerance, the n - 1 joints' depths, the 2n levels
+    ``q_i' -+ threshold``, and the 2n + 1 extremum functions ``q_i'``, ``q_i''``,
+    ``dz_tip/dt``: the functions of :func:`_regime_events`, in its order.
+    """
+    labels, directions, terminal = [], [], []
+    for c in range(2):
+        if modes[c] != 0.0:
+            labels += [("velocity", c), ("never",)]
+        else:
+            labels += [("exit", c, -1), ("exit", c, +1)]
+        directions += [-1.0, -1.0]
+        terminal += [1, 1]
+    labels.append(("leave",))
+    directions.append(-1.0)
+    terminal.append(1)
+    labels += [("joint", j + 1) for j in range(n - 1)]
+    directions += [1.0] * (n - 1)
+    terminal += [1] * (n - 1)
+    labels += [("level",)] * (2 * n) + [("extremum",)] * (2 * n + 1)
+    directions += [0.0] * (4 * n + 1)
+    terminal += [0] * (4 * n + 1)
+    return labels, np.array(directions), np.array(terminal)
+
+
+@register_jitable
+def fill_regime_events(out, n, y, r, qdd, tip_rate, depths, args):
+    """The compiled event values of :func:`compiled_events_layout` into ``out``, from the
+    state ``y``, the regime terms ``r`` (:func:`layout`), the accelerations ``qdd`` (n),
+    ``dz_tip/dt``, the joints' depths (n - 1; an empty array for a model without joint
+    events) and the regime's ``args`` (:func:`regime_args`).  For compiled callers."""
+    k = args.size
+    threshold, surface = args[k - 2], args[k - 1]
+    v, force = 3 * n + 11, 3 * n + 6
+    for c in range(2):
+        m = args[k - 4 + c]
+        if m != 0.0:
+            out[2 * c] = m * r[v + c] + VELOCITY_TOL
+            out[2 * c + 1] = 1.0
+        else:
+            lo = 3 * n + 8 if c == 0 else 3 * n + 9
+            hi = 3 * n + 8 if c == 0 else 3 * n + 10
+            out[2 * c] = r[force + c] + r[lo]
+            out[2 * c + 1] = r[hi] - r[force + c]
+    out[4] = r[3 * n + 13] + surface
+    i = 5
+    for j in range(n - 1):
+        out[i] = depths[j] if depths.size else -1.0
+        i += 1
+    for j in range(n, 2 * n):
+        out[i] = y[j] - threshold
+        out[i + 1] = y[j] + threshold
+        i += 2
+    for j in range(n, 2 * n):
+        out[i] = y[j]
+        i += 1
+    for j in range(n):
+        out[i] = qdd[j]
+        i += 1
+    out[i] = tip_rate
+
+
+def _missed_crossing_compiled(model, sol, t0, t_end, modes, p, args):
+    """:func:`_missed_crossing` for a :class:`granlib.dopri.DopriResult`: the samples are
+    scanned in compiled code with the regime's event function
+    (:func:`granlib.integrators.missed_crossing_compiled`)."""
+    n = model.n
+    kin = model.kinematics
+    checks = []
+    for c, m in enumerate(modes):
+        if m != 0.0:
+            checks.append((2 * c, 1.0, VELOCITY_TOL,
+                           lambda y, c=c, m=m: m * kin(y, p)[1 + c], ("velocity", c)))
+    checks.append((4, 1.0, args[-1], lambda y: kin(y, p)[0], ("leave",)))
+    if model.joint_depths is not None:
+        depths = model.joint_depths
+        checks += [(5 + j, -1.0, 0.0, lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
+                   for j in range(n - 1)]
+    found = missed_crossing_compiled(sol, t0, t_end, model.compiled[1], args, 5 * n + 5,
+                                     checks)
+    return None if found is None else (found[0], found[1], [found[2]])
+
+
+def _compiled_solve(model, t_span, y, p, modes, threshold, budget):
+    """One regime by the compiled DOP853: ``(sol, labels, failure, nfev)``."""
+    from .dopri import solve
+
+    rhs, events_fn = model.compiled
+    labels, directions, terminal = compiled_events_layout(model.n, modes)
+    args = regime_args(p, modes, threshold, model.length)
+    with np.errstate(all="ignore"):
+        sol = solve(rhs, t_span, y, args, events_fn, directions, terminal, rtol=RTOL,
+                    atol=ATOL, max_nfev=max(budget, 1))
+    failure = None
+    if sol.status == -2:
+        failure = 4
+    elif sol.status < 0 or not np.all(np.isfinite(sol.y)):
+        failure = 6
+    return sol, labels, failure, sol.nfev
+
+
 def _first_inside(n, sol, labels, threshold, t0, y0, t_end):
     """First time in [t0, t_end] at which every ``|q_i'|`` is below ``threshold``, with the
     state there; (None, None) if there is none."""
@@ -432,6 +555,7 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
     joint = None
     switches = 0
     fun = CountedRHS(model.regime_rhs)  # one budget of evaluations for the whole run
+    budget = MAX_RHS_EVALUATIONS  # the same budget, for the compiled solver
     while status is None:
         if modes == (0.0, 0.0) and model.permanent_stick:
             # both components held: V_E = 0, so q' = 0 (J is regular off q1 = q2) and, the
@@ -448,9 +572,14 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
             status = 3
             break
         y = project(model, y, p, modes)
-        events, labels = _regime_events(model, modes, threshold)
-        sol, failure = guarded_solve_ivp(fun, (t, t_max), y, events, (p, *modes),
-                                         method="DOP853", rtol=RTOL, atol=ATOL)
+        if model.compiled is not None:
+            sol, labels, failure, used = _compiled_solve(model, (t, t_max), y, p, modes,
+                                                         threshold, budget)
+            budget -= used
+        else:
+            events, labels = _regime_events(model, modes, threshold)
+            sol, failure = guarded_solve_ivp(fun, (t, t_max), y, events, (p, *modes),
+                                             method="DOP853", rtol=RTOL, atol=ATOL)
         if failure is not None:
             # step budget used up (4) or solver failure (6): the regime ends where it began
             phases.append(Phase(t, t, regime_name(modes), modes[0], modes[1],
@@ -459,14 +588,18 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
             break
         steps += sol.t.size - 1
         hits = [(sol.t_events[i][0], i) for i, lab in enumerate(labels)
-                if lab[0] not in ("level", "extremum") and sol.t_events[i].size]
+                if lab[0] not in ("level", "extremum", "never") and sol.t_events[i].size]
         if hits:
             t_end = min(h[0] for h in hits)
             fired = [labels[i] for tt, i in hits if tt == t_end]
             y_end = sol.y_events[min(i for tt, i in hits if tt == t_end)][0]
         else:
             t_end, fired, y_end = sol.t[-1], [("t_max",)], sol.y[:, -1]
-        missed = _missed_crossing(model, sol, t, t_end, modes, p)
+        if model.compiled is not None:
+            missed = _missed_crossing_compiled(model, sol, t, t_end, modes, p,
+                                               regime_args(p, modes, threshold, model.length))
+        else:
+            missed = _missed_crossing(model, sol, t, t_end, modes, p)
         if missed is not None:
             t_end, y_end, fired = missed
         if stopping_time is None:

@@ -43,6 +43,7 @@ from .integrators import (
     jit,
     make_euler_step,
     missed_crossing,
+    missed_crossing_compiled,
     track_extremes,
     trimmed,
 )
@@ -253,19 +254,26 @@ def _events_phase(y0, t0, t_max, p, sgn_x, sgn_z, fun=None):
     None.
     """
     s_rate, s_angle = _factor_signs(sgn_x, sgn_z)
-    # a factor leaves its side: q' s_rate goes from + to -, q s_angle likewise
-    turn = _event(lambda t, y, p, sx, sz: y[1], -s_rate)
-    vertical = _event(lambda t, y, p, sx, sz: y[0], -s_angle)
-    # the tip leaves once it is above the surface by more than round-off: at impact it is on
-    # the surface (z_tip = 0), and a run too short to move the state must not count as an exit
-    leave = _event(lambda t, y, p, sx, sz: _ztip(y, p) + SURFACE_TOL * p[_L], -1.0)
-    ddq_zero = _event(lambda t, y, p, sx, sz: rhs(t, y, p, sx, sz)[1], 0.0, terminal=False)
     fun = CountedRHS(rhs) if fun is None else fun
-    sol, failed = guarded_solve_ivp(fun, (t0, t_max), np.asarray(y0, dtype=float),
-                                    [turn, vertical, leave, ddq_zero], (p, sgn_x, sgn_z),
-                                    method="DOP853", rtol=RTOL, atol=ATOL)
+    y0 = np.asarray(y0, dtype=float)
+    if COMPILED_SOLVER:
+        sol, failed, args = _compiled_phase(y0, t0, t_max, p, sgn_x, sgn_z, s_rate, s_angle,
+                                            fun)
+    else:
+        args = None
+        # a factor leaves its side: q' s_rate goes from + to -, q s_angle likewise
+        turn = _event(lambda t, y, p, sx, sz: y[1], -s_rate)
+        vertical = _event(lambda t, y, p, sx, sz: y[0], -s_angle)
+        # the tip leaves once it is above the surface by more than round-off: at impact it is
+        # on the surface (z_tip = 0), and a run too short to move the state must not count as
+        # an exit
+        leave = _event(lambda t, y, p, sx, sz: _ztip(y, p) + SURFACE_TOL * p[_L], -1.0)
+        ddq_zero = _event(lambda t, y, p, sx, sz: rhs(t, y, p, sx, sz)[1], 0.0, terminal=False)
+        sol, failed = guarded_solve_ivp(fun, (t0, t_max), y0, [turn, vertical, leave, ddq_zero],
+                                        (p, sgn_x, sgn_z), method="DOP853", rtol=RTOL,
+                                        atol=ATOL)
     if failed is not None:
-        return failed, float(t0), np.asarray(y0, dtype=float), sol, None
+        return failed, float(t0), y0, sol, None
     labels = ("q' = 0", "q = 0", "leave")
     hits = [(sol.t_events[i][0], i) for i in range(3) if sol.t_events[i].size]
     if hits:
@@ -273,12 +281,56 @@ def _events_phase(y0, t0, t_max, p, sgn_x, sgn_z, fun=None):
         y_end, reason = sol.y_events[which][0], labels[which]
     else:
         t_end, y_end, reason = sol.t[-1], sol.y[:, -1], None
-    missed = _missed(sol, t0, t_end, p, sgn_x, sgn_z)
+    missed = _missed(sol, t0, t_end, p, sgn_x, sgn_z, args)
     if missed is not None:
         t_end, y_end, reason = missed
     if reason == "leave":
         return 2, t_end, y_end, sol, reason
     return (1 if reason is None else 0), t_end, _on_boundary(y_end, reason), sol, reason
+
+
+#: Whether ``events`` integrates its phases with the compiled DOP853 of :mod:`granlib.dopri`
+#: (True) or with scipy's ``solve_ivp`` (False): the same method.
+COMPILED_SOLVER = True
+
+
+@jit
+def _phase_rhs_c(t, y, args, out):
+    # rhs for granlib.dopri: args = p, sgn_x, sgn_z, surface
+    k = args.size
+    d = rhs(t, y, args, args[k - 3], args[k - 2])
+    out[0] = d[0]
+    out[1] = d[1]
+
+
+@jit
+def _phase_events_c(t, y, args, out):
+    # the phase's events for granlib.dopri: q', q, the tip's height above the surface
+    # tolerance, and q'' (the extremum of q', non-terminal)
+    k = args.size
+    out[0] = y[1]
+    out[1] = y[0]
+    out[2] = _ztip(y, args) + args[k - 1]
+    out[3] = rhs(t, y, args, args[k - 3], args[k - 2])[1]
+
+
+def _compiled_phase(y0, t0, t_max, p, sgn_x, sgn_z, s_rate, s_angle, fun):
+    """One phase by the compiled DOP853: ``(sol, failure, args)``, the evaluations counted on
+    ``fun``'s budget (failure 4 when it is used up, 6 when the solver fails)."""
+    from .dopri import solve
+    from .integrators import _FailedSolve
+
+    args = np.concatenate([p, [sgn_x, sgn_z, SURFACE_TOL * p[_L]]])
+    with np.errstate(all="ignore"):
+        sol = solve(_phase_rhs_c, (t0, t_max), y0, args, _phase_events_c,
+                    np.array([-s_rate, -s_angle, -1.0, 0.0]), np.array([1, 1, 1, 0]),
+                    rtol=RTOL, atol=ATOL, max_nfev=max(fun.budget - fun.calls, 1))
+    fun.calls += sol.nfev
+    if sol.status == -2:
+        return _FailedSolve(t0, y0, 4), 4, args
+    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
+        return _FailedSolve(t0, y0, 4), 6, args
+    return sol, None, args
 
 
 def _on_boundary(y, reason):
@@ -293,12 +345,20 @@ def _on_boundary(y, reason):
     return y
 
 
-def _missed(sol, t0, t_end, p, sgn_x, sgn_z):
+def _missed(sol, t0, t_end, p, sgn_x, sgn_z, args=None):
     """A crossing that solve_ivp's events cannot see within one solver step
     (:func:`granlib.integrators.missed_crossing`): the tip rising through the surface and back,
     or q' or q leaving the side the phase's frozen signs assume and coming back.  Returns
     ``(t, y, reason)`` or None."""
     checks = [(lambda y: _ztip(y, p), "leave")] + _sign_checks(sgn_x, sgn_z)
+    if args is not None:
+        # compiled: the same checks on the phase's event values (tip + tolerance, q', q)
+        s_rate, s_angle = _factor_signs(sgn_x, sgn_z)
+        spec = [(2, 1.0, args[-1]), (0, s_rate, 0.0), (1, s_angle, 0.0)]
+        return missed_crossing_compiled(
+            sol, t0, t_end, _phase_events_c, args, 4,
+            [(*sp, g, label) for sp, (g, label) in zip(spec, checks, strict=True)],
+            tol=1e-12 * p[_L])
     return missed_crossing(sol, t0, t_end, checks, tol=1e-12 * p[_L])
 
 
