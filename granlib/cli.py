@@ -338,6 +338,9 @@ def _run_uq(args):
     case = _chain_inputs(args) if kind == "chain" else _inputs(args, kind)
     if args.csv is None and args.resume:
         raise ParameterError("resume needs --csv (the file whose rows are reused)")
+    if args.until_rest:
+        raise ParameterError("until-rest does not apply to uq, which studies the paper's "
+                             "stopping time")
     validate_case(kind, case, args.method, False)
     n_base = check_n_base(args.n_base)
     links = resolve_chain(case)["n"] if kind == "chain" else 2

@@ -235,3 +235,8 @@ def test_confidence_intervals_are_reproducible_for_every_seed():
     for seed in (0, 1):
         assert s.sobol(seed=seed) == s.sobol(seed=seed)
     assert s.sobol(seed=0) != s.sobol(seed=1)
+
+
+def test_cli_uq_refuses_until_rest(capsys):
+    assert main(["uq", "single", "--until-rest", "--n-base", "8"]) == 2
+    assert "until-rest does not apply to uq" in capsys.readouterr().err
