@@ -12,8 +12,8 @@ with A the (symmetric) mass matrix and :math:`B = J^T`, J the Jacobian of the ve
 material point of link 2 at E, :math:`V_E = J \dot q`.  The 2x2 systems are solved in closed
 form (Cramer's rule) inside the compiled code.
 
-Methods
--------
+The methods (``method=``):
+
 ``events`` (default)
     Event-driven: the motion is split into smooth *regimes* ``(mode_x, mode_z)``, each mode in
     {+1, -1, 0}.  A mode of +-1 says the component of V_E has that sign and the force component

@@ -6,8 +6,8 @@ State ``y = (q, q')`` (rad, rad/s).  The right-hand side is built from the gener
 
 with :math:`(F_x, F_z)` the resistance of :func:`granlib.forces.resistance_force` at E.
 
-Methods
--------
+The methods (``method=``):
+
 ``events`` (default)
     Each smooth phase is integrated adaptively (scipy ``solve_ivp``, DOP853, rtol 1e-11) with
     the signs of V_E frozen, and the end of the phase -- V_Ez = 0 -- is located by solve_ivp's
