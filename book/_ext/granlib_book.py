@@ -1,4 +1,4 @@
-"""The book's own Sphinx extension: its citation, constants documented as prose, long tables in print.
+"""The book's Sphinx extension: its citation, constants as prose, the PDF's long tables.
 
 ``CITATION.cff`` at the repository root is the one record of how to cite granlib and the paper
 it reproduces; the directive ``citation-cff`` turns it into the front page's text (the book's
