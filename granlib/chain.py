@@ -68,7 +68,7 @@ from .params import (
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
            "fixed_step_run", "state_info", "joint_depths", "regime_terms", "kinematics",
            "regime_model", "tip_rate", "METHODS", "ALL_METHODS", "MAX_LINKS", "chain_terms",
-           "JOINT_IN_BED"]
+           "JOINT_IN_BED", "compiled_regime", "COMPILED_SOLVER"]
 
 #: Fixed-step methods and the code of their step in the compiled loop.
 METHODS = SCHEMES

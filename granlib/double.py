@@ -84,7 +84,8 @@ from .params import (
 
 __all__ = ["pack", "rhs", "rhs_sign", "rk4_step_reference", "rk4_steps", "regime_rhs",
            "regime_terms", "simulate_double",
-           "force_along", "tip_velocity", "METHODS", "RK4_MAX_STEP", "REGIME_NAMES"]
+           "force_along", "tip_velocity", "METHODS", "RK4_MAX_STEP", "REGIME_NAMES",
+           "COMPILED_SOLVER", "regime_model"]
 
 #: The methods of :func:`simulate_double`: exact event-driven, RK4 (the method the paper's
 #: code names) or Heun (the paper's method: it reproduces every printed digit).

@@ -64,7 +64,8 @@ from .integrators import (
 from .integrators import event as _event
 
 __all__ = ["RegimeModel", "Layout", "layout", "mlcp", "project", "run_regimes", "regime_name",
-           "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED"]
+           "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED",
+           "VELOCITY_TOL", "regime_args", "compiled_events_layout", "fill_regime_events"]
 
 #: Relative and absolute tolerances of the adaptive integration of each regime (DOP853).
 RTOL, ATOL = 1e-11, 1e-12

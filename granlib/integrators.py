@@ -31,8 +31,8 @@ from numba.extending import register_jitable
 __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "SimulationResult",
            "PiecewiseSolution", "event", "jit", "STATUS_MESSAGES", "REST_MESSAGES",
            "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS", "guarded_solve_ivp",
-           "missed_crossing", "trimmed", "track_extremes", "instability_tolerance",
-           "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL"]
+           "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",
+           "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL"]
 
 #: Classical RK4 tableau ``(A, b, c)``; the compiled step below implements exactly this.
 RK4_TABLEAU = (

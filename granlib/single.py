@@ -62,7 +62,7 @@ from .params import (
 )
 
 __all__ = ["pack", "rhs", "simulate_single", "tip_state", "resistance_along", "METHODS",
-           "PAPER_PHASES"]
+           "PAPER_PHASES", "COMPILED_SOLVER"]
 
 #: The methods of :func:`simulate_single`: exact event-driven, or the paper's explicit Euler.
 METHODS = ("events", "euler")
