@@ -26,7 +26,8 @@ from granlib.single import simulate_single
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
-BEYOND = ("rest", "convergence", "energy", "sweeps", "sensitivity", "animation", "conclusion")
+BEYOND = ("rest", "convergence", "energy", "sweeps", "sensitivity", "animation", "chains",
+          "conclusion")
 
 #: Same case computed in two processes by the same code: equal up to round-off in the output.
 GLUE_TOL = 1e-9
