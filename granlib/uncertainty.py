@@ -400,8 +400,7 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     >>> s.runs, [i.name for i in s.sobol()]
     (32, ['beta', 'eta_h'])
     """
-    from .sweep import FAILED, _check_jobs, _check_progress, _rows_of, read_rows, \
-        write_cases
+    from .sweep import FAILED, _check_jobs, _check_progress, _rows_of, read_rows, write_cases
 
     if kind not in (*INPUTS, "chain"):
         raise ParameterError(f"model must be 'single', 'double' or 'chain' (got {kind!r})")

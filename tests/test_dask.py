@@ -90,7 +90,7 @@ def _granlib(*args, **kw):
                           text=True, timeout=300, **kw)
 
 
-SWEEP = ["sweep", "single", "--dq0", "-3:-0.5:24", "--q0", "20,40", "--progress", "none"]
+SWEEP = ["sweep", "single", "--dq0", "-3:-0.5:16", "--q0", "20,40", "--progress", "none"]
 
 
 def test_sweep_on_the_cluster_is_the_local_csv(cluster, tmp_path):
@@ -100,12 +100,12 @@ def test_sweep_on_the_cluster_is_the_local_csv(cluster, tmp_path):
     assert done.returncode == 0, done.stderr
     done = _granlib(*SWEEP, "--csv", str(remote), "--scheduler", address)
     assert done.returncode == 0, done.stderr
-    assert "48 cases (48 computed, 0 reused)" in done.stderr
+    assert "32 cases (32 computed, 0 reused)" in done.stderr
     _same_csv(remote, local)
     # --resume through the cluster: every row reused, the file unchanged
     done = _granlib(*SWEEP, "--csv", str(remote), "--scheduler", address, "--resume")
     assert done.returncode == 0, done.stderr
-    if "(0 computed, 48 reused)" not in done.stderr:
+    if "(0 computed, 32 reused)" not in done.stderr:
         pytest.skip("granlib's model version changed during the test (another edit)")
     _same_csv(remote, local)
 

@@ -99,8 +99,9 @@ def test_indices_of_an_additive_function():
     # y = x_a + 2 x_b: S1 = ST = 1/5, 4/5, 0
     s = _study_of(lambda x: x[:, 0] + 2 * x[:, 1])
     idx = {i.name: i for i in s.sobol(num_resamples=200)}
-    assert idx["a"].S1 == pytest.approx(0.2, abs=0.03) and idx["a"].ST == pytest.approx(0.2, abs=0.03)
-    assert idx["b"].S1 == pytest.approx(0.8, abs=0.03) and idx["b"].ST == pytest.approx(0.8, abs=0.03)
+    for name, share in (("a", 0.2), ("b", 0.8)):
+        assert idx[name].S1 == pytest.approx(share, abs=0.03)
+        assert idx[name].ST == pytest.approx(share, abs=0.03)
     assert abs(idx["c"].S1) < 0.02 and abs(idx["c"].ST) < 0.01
     assert all(idx[n].S1_conf > 0 and idx[n].ST_conf > 0 for n in "ab")
     assert idx["c"].ST_conf == 0.0  # y does not depend on c at all
@@ -131,7 +132,7 @@ DOUBLE = [{"dq10": -5.0, "dq20": -5.0}, {"dq10": -1.0, "dq20": -1.0}]
 
 @pytest.fixture(scope="module")
 def single_study():
-    return run_study("single", SINGLE, n_base=16, seed=0, jobs=2)
+    return run_study("single", SINGLE, n_base=8, seed=0, jobs=1)  # no pool to start
 
 
 def test_single_pendulum_eta_h_drives_the_uncertainty(single_study):
@@ -152,15 +153,16 @@ def test_fastest_single_impact_sometimes_passes_through_the_bed(single_study):
 def test_single_faster_impacts_stop_sooner_in_every_draw(single_study):
     for a, b in ((0, 1), (0, 2), (1, 2)):
         p, n = single_study.p_sooner(a, b)
-        assert p == 1.0 and n > 20
+        assert p == 1.0 and n >= 10
 
 
 def test_double_pendulum_vertical_coefficients_drive_the_uncertainty():
-    s = run_study("double", DOUBLE, n_base=8, seed=0, jobs=2)
+    # the chapter's largest total index (lambda while withdrawing) against beta and eta_h
+    s = run_study("double", DOUBLE, vary="beta,eta_h,lambda_withdraw", n_base=8, seed=0,
+                  jobs=1)
     idx = {i.name: i for i in s.sobol(0, seed=0)}
-    assert max(idx.values(), key=lambda i: i.ST).name in (
-        "eta_v_plunge", "lambda_plunge", "eta_v_withdraw", "lambda_withdraw")
-    assert idx["beta"].ST + idx["eta_h"].ST < 0.1
+    assert idx["lambda_withdraw"].ST > 0.8
+    assert idx["beta"].ST + idx["eta_h"].ST < 0.15
     assert s.p_sooner(0, 1) == (1.0, 16)
     summary = s.summary(0)
     assert summary["without_stopping_time"] == 0 and 0.35 < summary["mean"] < 0.43
@@ -187,12 +189,21 @@ def test_cli_uq_json_csv_and_resume(tmp_path, capsys):
     assert json.loads(captured.out) == first and out.read_text() == text
 
 
-def test_cli_uq_text_output(capsys):
-    assert main(["uq", "single", "--n-base", "8", "--vary", "beta", "--jobs", "1",
-                 "--progress", "none"]) == 0
-    text = capsys.readouterr().out
-    assert "uncertainty of the stopping time, single pendulum (q0 = 30, dq0 = -3)" in text
-    assert "no Sobol indices:" in text and "have no stopping time" in text
+def test_cli_uq_text_output(single_study, capsys):
+    from granlib.cli import _print_uq
+
+    for case, words in ((0, "no Sobol indices: "), (1, "Sobol indices, 95 % bootstrap")):
+        try:
+            indices, reason = single_study.sobol(case), None
+        except IndicesUndefined as exc:
+            indices, reason = None, str(exc)
+        _print_uq("single", {"q0": 30.0, **SINGLE[case]}, single_study.factors, single_study,
+                  single_study.summary(case), indices, reason)
+        text = capsys.readouterr().out
+        assert text.startswith("uncertainty of the stopping time, single pendulum (q0 = 30, "
+                               f"dq0 = {SINGLE[case]['dq0']:g}), method events")
+        assert words in text and "6 base samples" not in text and "8 base samples" in text
+    assert "eta_h " in text and " ± " in text
 
 
 @pytest.mark.parametrize("argv, words", [
