@@ -73,9 +73,9 @@ RTOL, ATOL = 1e-11, 1e-12
 #: Relative tolerance of the MLCP's complementarity tests (accelerations, forces).
 MLCP_TOL = 1e-9
 
-#: A velocity component's zero is located this far (m/s) on its far side (see
-#: :func:`_regime_events`): above round-off of velocities of order 1 m/s, and a shift of the
-#: located instant by VELOCITY_TOL / |dV/dt|, about 1e-15 s.
+#: A velocity component's zero is located this far (m/s) on its far side, so that a regime
+#: starting exactly on it is not ended at its start: above round-off of velocities of order
+#: 1 m/s, and a shift of the located instant by ``VELOCITY_TOL / abs(dV/dt)``, about 1e-15 s.
 VELOCITY_TOL = 1e-15
 
 #: Status of a run that ended because a joint above the tip reached the bed's surface.
@@ -360,7 +360,8 @@ def compiled_events_layout(n, modes):
     equivalent force above the lower bound and below the upper one when it is held -- then
     the tip's depth plus the surface tolerance, the n - 1 joints' depths, the 2n levels
     ``q_i' -+ threshold``, and the 2n + 1 extremum functions ``q_i'``, ``q_i''``,
-    ``dz_tip/dt``: the functions of :func:`_regime_events`, in its order.
+    ``dz_tip/dt``: the functions the solve_ivp path builds (``_regime_events``), in its
+    order.
     """
     labels, directions, terminal = [], [], []
     for c in range(2):
