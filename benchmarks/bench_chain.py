@@ -14,7 +14,6 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 from timing import median_time
@@ -64,13 +63,19 @@ print(time.perf_counter() - t0)
 
 
 def compile_time():
-    """Seconds to import granlib and run every method once for n = 1 ... 6, from an empty
-    numba cache (a fresh install), in a new process."""
+    """(wall, CPU) seconds to import granlib and run every method once for n = 1 ... 6, from
+    an empty numba cache (a fresh install), in a new process: the CPU time does not depend on
+    what else the machine runs."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         out = subprocess.run([sys.executable, "-c", _COMPILE_SCRIPT], env=env, check=True,
                              capture_output=True, text=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return float(out.stdout.strip().splitlines()[-1]), cpu
 
 
 def main():
@@ -97,10 +102,9 @@ def main():
                   f"{t / r.steps * 1e6:>14.3f}")
     print(f"target: rk4, n = 3, <= {RK4_N3_TARGET:.1f} s per case")
     if "--compile" in sys.argv:
-        t0 = time.perf_counter()
-        seconds = compile_time()
-        print(f"\nfirst run from an empty cache (every method, n = 1 ... 6): {seconds:.1f} s "
-              f"(target <= {COMPILE_TARGET:.0f} s; process {time.perf_counter() - t0:.1f} s)")
+        wall, cpu = compile_time()
+        print(f"\nfirst run from an empty cache (every method, n = 1 ... 6): {wall:.1f} s wall, "
+              f"{cpu:.1f} s CPU (target <= {COMPILE_TARGET:.0f} s)")
 
 
 if __name__ == "__main__":
