@@ -49,20 +49,15 @@ from .integrators import (
     jit,
 )
 from .params import (
-    MAX_SWITCHES,
     PHYSICAL_RANGE,
     ParameterError,
     ResistanceCoefficients,
     SinglePendulum,
     _ChainRecord,
     check_angle_deg,
-    check_count,
-    check_flag,
     check_number,
-    check_positive,
     check_range,
-    check_record_every,
-    check_step,
+    check_run_options,
 )
 
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
@@ -289,20 +284,9 @@ def check_arguments(q0_deg, dq0, chain, method, step, t_max, threshold, record_e
     if n == 1 and method not in ONE_LINK_METHODS:
         raise ParameterError(f"method must be one of {ONE_LINK_METHODS} for one link, the "
                              f"single pendulum's methods (got {method!r})")
-    t_max = check_positive("t_max", t_max, 100.0)
-    threshold = check_positive("threshold", threshold, 1.0)
-    if method in METHODS:
-        step = check_step("step", step, t_max, MAX_STEP)
-        check_record_every(record_every, math.ceil(t_max / step))
-    else:
-        # events ignores the step, but a value the fixed-step methods refuse is refused too
-        step = check_positive("step", step, MAX_STEP)
-        check_record_every(record_every, 1)
-    until_rest = check_flag("until_rest", until_rest)
-    check_count("max_switches", max_switches, 1, MAX_SWITCHES)
-    if until_rest and method != "events":
-        raise ParameterError("until_rest needs method 'events' (the general sign logic is "
-                             "event-driven)")
+    t_max, threshold, step = check_run_options(method, METHODS, step, MAX_STEP, t_max,
+                                               threshold, record_every, until_rest,
+                                               max_switches)
     return q0_deg, dq0, chain, t_max, threshold, step
 
 

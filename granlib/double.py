@@ -70,16 +70,11 @@ from .integrators import (
     track_extremes,
 )
 from .params import (
-    MAX_SWITCHES,
     DoublePendulum,
     ParameterError,
     check_angle_deg,
-    check_count,
-    check_flag,
     check_number,
-    check_positive,
-    check_record_every,
-    check_step,
+    check_run_options,
 )
 
 __all__ = ["pack", "rhs", "rhs_sign", "rk4_step_reference", "rk4_steps", "regime_rhs",
@@ -579,20 +574,9 @@ def check_arguments(q10_deg, q20_deg, dq10, dq20, model, method, step, t_max, th
     q10_deg, q20_deg, dq10, dq20 = validate_impact(q10_deg, q20_deg, dq10, dq20, model)
     if method not in METHODS:
         raise ParameterError(f"method must be one of {METHODS} (got {method!r})")
-    t_max = check_positive("t_max", t_max, 100.0)
-    threshold = check_positive("threshold", threshold, 1.0)
-    if method in FIXED_STEP_SCHEMES:
-        step = check_step("step", step, t_max, RK4_MAX_STEP)
-        check_record_every(record_every, math.ceil(t_max / step))
-    else:
-        # events ignores the step, but a value the fixed-step methods refuse is refused too
-        step = check_positive("step", step, RK4_MAX_STEP)
-        check_record_every(record_every, 1)
-    until_rest = check_flag("until_rest", until_rest)
-    check_count("max_switches", max_switches, 1, MAX_SWITCHES)
-    if until_rest and method != "events":
-        raise ParameterError("until_rest needs method 'events' (the general sign logic is "
-                             "event-driven)")
+    t_max, threshold, step = check_run_options(method, FIXED_STEP_SCHEMES, step, RK4_MAX_STEP,
+                                               t_max, threshold, record_every, until_rest,
+                                               max_switches)
     return q10_deg, q20_deg, dq10, dq20, model, t_max, threshold, step
 
 

@@ -31,6 +31,7 @@ __all__ = [
     "check_step",
     "check_record_every",
     "check_flag",
+    "check_run_options",
     "MAX_FIXED_STEPS",
     "MAX_RECORDED",
     "PHYSICAL_RANGE",
@@ -113,6 +114,33 @@ def check_record_every(value, n_steps: int):
                              f"{n_steps} steps: at most {MAX_RECORDED:.0e} recorded states "
                              f"(got {value!r})")
     return int(value)
+
+
+def check_run_options(method, fixed_step_methods, step, max_step, t_max, threshold,
+                      record_every=None, until_rest=False, max_switches=200):
+    """The options every model's run shares, checked: ``(t_max, threshold, step)``.
+
+    ``t_max`` in (0, 100] s, ``threshold`` in (0, 1] rad/s, ``step`` in (0, ``max_step``]
+    s (for the fixed-step methods also at most ``t_max``; ``events`` ignores it but refuses
+    what they would refuse), ``record_every`` a count of steps, ``until_rest`` a flag for
+    ``events`` only, ``max_switches`` in [1, MAX_SWITCHES].  Raises
+    :class:`ParameterError` naming the first bad one.
+    """
+    t_max = check_positive("t_max", t_max, 100.0)
+    threshold = check_positive("threshold", threshold, 1.0)
+    if method in fixed_step_methods:
+        step = check_step("step", step, t_max, max_step)
+        check_record_every(record_every, math.ceil(t_max / step))
+    else:
+        # events ignores the step, but a value the fixed-step methods refuse is refused too
+        step = check_positive("step", step, max_step)
+        check_record_every(record_every, 1)
+    until_rest = check_flag("until_rest", until_rest)
+    check_count("max_switches", max_switches, 1, MAX_SWITCHES)
+    if until_rest and method != "events":
+        raise ParameterError("until_rest needs method 'events' (the general sign logic is "
+                             "event-driven)")
+    return t_max, threshold, step
 
 
 #: Most regime switches an event-driven run may make before it ends with status 3.
