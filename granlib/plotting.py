@@ -138,7 +138,7 @@ def rest_outcome(result) -> str:
 
 def seconds_fine(value, none: str = "—") -> str:
     """A time (s) to nine decimals, trailing zeros dropped down to the six the paper prints
-    (``0.389631`` for a fixed step's 0.389631000, ``0.430258651``), or ``none`` for None."""
+    (``0.123456`` for a fixed step's 0.123456000, ``0.123456789``), or ``none`` for None."""
     if value is None:
         return none
     return re.sub(r"(\.\d{6}\d*?)0+$", r"\1", f"{value:.9f}")
