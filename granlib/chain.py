@@ -189,27 +189,21 @@ def compiled_regime(n):
     k = kernels(n)
     # plain (register_jitable) functions only in the closures: see granlib.dynamics
     terms_of, tip_rate_of, depth_of = k.regime_terms_of, k.tip_rate_of, k.joint_depth_of
-    lay = 3 * n + 6  # the force in the regime terms
 
     def regime_rhs_c(t, y, args, out):
         m = args.size
         r = terms_of(y, args, args[m - 4], args[m - 3])
-        fx, fz = r[lay], r[lay + 1]
         for i in range(n):
             out[i] = y[n + i]
-            out[n + i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
+            out[n + i] = events.regime_acceleration(r, n, i)
 
     def regime_events_c(t, y, args, out):
         m = args.size
         r = terms_of(y, args, args[m - 4], args[m - 3])
-        fx, fz = r[lay], r[lay + 1]
-        qdd = np.empty(n)
-        for i in range(n):
-            qdd[i] = r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz
         depths = np.empty(n - 1)
         for j in range(n - 1):
             depths[j] = depth_of(y, args, j)
-        events.fill_regime_events(out, n, y, r, qdd, tip_rate_of(y, args), depths, args)
+        events.fill_regime_events(out, n, y, r, tip_rate_of(y, args), depths, args)
 
     for f in (regime_rhs_c, regime_events_c):
         f.__qualname__ = f.__name__ = f"chain{n}_{f.__name__}"
@@ -405,8 +399,7 @@ def stop_kind(y, p) -> str:
     if n <= 2:
         return "rest"
     r = regime_terms(still, p, 0.0, 0.0)
-    fx, fz = r[3 * n + 6], r[3 * n + 7]
-    acc = np.array([r[i] + r[n + 2 * i] * fx + r[n + 2 * i + 1] * fz for i in range(n)])
+    acc = np.array([events.regime_acceleration(r, n, i) for i in range(n)])
     scale = np.abs(r[:n]).max() + 1e-300
     return "rest" if np.abs(acc).max() <= STILL_TOL * scale else "turning point"
 

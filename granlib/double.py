@@ -514,10 +514,7 @@ def _regime_events_c(t, y, args, out):
     k = args.size
     mx, mz = args[k - 4], args[k - 3]
     r = regime_terms(y, args, mx, mz)
-    qdd = np.empty(2)
-    qdd[0] = r[0] + r[2] * r[12] + r[3] * r[13]
-    qdd[1] = r[1] + r[4] * r[12] + r[5] * r[13]
-    events.fill_regime_events(out, 2, y, r, qdd, _tip_rate(y, args), _NO_JOINTS, args)
+    events.fill_regime_events(out, 2, y, r, _tip_rate(y, args), _NO_JOINTS, args)
 
 
 def regime_model(p) -> RegimeModel:

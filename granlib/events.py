@@ -65,7 +65,8 @@ from .integrators import event as _event
 
 __all__ = ["RegimeModel", "Layout", "layout", "mlcp", "project", "run_regimes", "regime_name",
            "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED",
-           "VELOCITY_TOL", "regime_args", "compiled_events_layout", "fill_regime_events"]
+           "VELOCITY_TOL", "regime_args", "compiled_events_layout", "fill_regime_events",
+           "regime_acceleration"]
 
 #: Relative and absolute tolerances of the adaptive integration of each regime (DOP853).
 RTOL, ATOL = 1e-11, 1e-12
@@ -384,11 +385,19 @@ def compiled_events_layout(n, modes):
 
 
 @register_jitable
-def fill_regime_events(out, n, y, r, qdd, tip_rate, depths, args):
+def regime_acceleration(r, n, i):
+    """q_i'' (rad/s^2) from the regime terms ``r`` (:func:`layout`):
+    ``u_i + (M^{-1} J_E^T F)_i``.  For compiled callers."""
+    k = 3 * n + 6
+    return r[i] + r[n + 2 * i] * r[k] + r[n + 2 * i + 1] * r[k + 1]
+
+
+@register_jitable
+def fill_regime_events(out, n, y, r, tip_rate, depths, args):
     """The compiled event values of :func:`compiled_events_layout` into ``out``, from the
-    state ``y``, the regime terms ``r`` (:func:`layout`), the accelerations ``qdd`` (n),
-    ``dz_tip/dt``, the joints' depths (n - 1; an empty array for a model without joint
-    events) and the regime's ``args`` (:func:`regime_args`).  For compiled callers."""
+    state ``y``, the regime terms ``r`` (:func:`layout`), ``dz_tip/dt``, the joints' depths
+    (n - 1; an empty array for a model without joint events) and the regime's ``args``
+    (:func:`regime_args`).  For compiled callers."""
     k = args.size
     threshold, surface = args[k - 2], args[k - 1]
     v, force = 3 * n + 11, 3 * n + 6
@@ -415,30 +424,9 @@ def fill_regime_events(out, n, y, r, qdd, tip_rate, depths, args):
         out[i] = y[j]
         i += 1
     for j in range(n):
-        out[i] = qdd[j]
+        out[i] = regime_acceleration(r, n, j)
         i += 1
     out[i] = tip_rate
-
-
-def _missed_crossing_compiled(model, sol, t0, t_end, modes, p, args):
-    """:func:`_missed_crossing` for a :class:`granlib.dopri.DopriResult`: the samples are
-    scanned in compiled code with the regime's event function
-    (:func:`granlib.integrators.missed_crossing_compiled`)."""
-    n = model.n
-    kin = model.kinematics
-    checks = []
-    for c, m in enumerate(modes):
-        if m != 0.0:
-            checks.append((2 * c, 1.0, VELOCITY_TOL,
-                           lambda y, c=c, m=m: m * kin(y, p)[1 + c], ("velocity", c)))
-    checks.append((4, 1.0, args[-1], lambda y: kin(y, p)[0], ("leave",)))
-    if model.joint_depths is not None:
-        depths = model.joint_depths
-        checks += [(5 + j, -1.0, 0.0, lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
-                   for j in range(n - 1)]
-    found = missed_crossing_compiled(sol, t0, t_end, model.compiled[1], args, 5 * n + 5,
-                                     checks)
-    return None if found is None else (found[0], found[1], [found[2]])
 
 
 def _compiled_solve(model, t_span, y, p, modes, threshold, budget):
@@ -494,21 +482,27 @@ def initial_modes(model: RegimeModel, y, p):
     return mlcp(model, y, p, modes, zero) if zero else modes
 
 
-def _missed_crossing(model: RegimeModel, sol, t0, t_end, modes, p):
+def _missed_crossing(model: RegimeModel, sol, t0, t_end, modes, p, args):
     """A velocity component the regime assumes signed (mode +-1), the tip's depth or a
     joint's leaving its side within one solver step
     (:func:`granlib.integrators.missed_crossing`): at a switch the component starts at zero
     up to round-off, so a quick reversal is a double crossing.  Returns ``(t, y, fired)`` or
-    None."""
+    None.  On the compiled solver the samples are scanned with the regime's event function
+    (:func:`granlib.integrators.missed_crossing_compiled`): each check is also given as its
+    slot of :func:`compiled_events_layout`, ``(index, sign, offset)``."""
     kin = model.kinematics
-    checks = [(lambda y, c=c, m=m: m * kin(y, p)[1 + c], ("velocity", c))
-              for c, m in enumerate(modes) if m != 0.0]
-    checks.append((lambda y: kin(y, p)[0], ("leave",)))
+    checks = [(2 * c, 1.0, VELOCITY_TOL, lambda y, c=c, m=m: m * kin(y, p)[1 + c],
+               ("velocity", c)) for c, m in enumerate(modes) if m != 0.0]
+    checks.append((4, 1.0, args[-1], lambda y: kin(y, p)[0], ("leave",)))
     if model.joint_depths is not None:
         depths = model.joint_depths
-        checks += [(lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
+        checks += [(5 + j, -1.0, 0.0, lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
                    for j in range(model.n - 1)]
-    found = missed_crossing(sol, t0, t_end, checks)
+    if model.compiled is not None:
+        found = missed_crossing_compiled(sol, t0, t_end, model.compiled[1], args,
+                                         5 * model.n + 5, checks)
+    else:
+        found = missed_crossing(sol, t0, t_end, [c[3:] for c in checks])
     return None if found is None else (found[0], found[1], [found[2]])
 
 
@@ -597,11 +591,8 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
             y_end = sol.y_events[min(i for tt, i in hits if tt == t_end)][0]
         else:
             t_end, fired, y_end = sol.t[-1], [("t_max",)], sol.y[:, -1]
-        if model.compiled is not None:
-            missed = _missed_crossing_compiled(model, sol, t, t_end, modes, p,
-                                               regime_args(p, modes, threshold, model.length))
-        else:
-            missed = _missed_crossing(model, sol, t, t_end, modes, p)
+        missed = _missed_crossing(model, sol, t, t_end, modes, p,
+                                  regime_args(p, modes, threshold, model.length))
         if missed is not None:
             t_end, y_end, fired = missed
         if stopping_time is None:
