@@ -126,3 +126,12 @@ def double_energy(q1, q2, dq1, dq2, m1, m2, L1, L2, q10, q20, g):
     kinetic = (1/6)*L1**2*dq1**2*m1 + (1/24)*L2**2*dq2**2*m2 + (1/8)*m2*((dq1*x2 + dq2*x0)**2 + (2*L1*dq1*math.sin(q1) + L2*dq2*math.sin(q2))**2)
     potential = -1/2*g*(m1*x1 + m2*(x0 + x2))
     return (kinetic, potential,)
+
+
+def double_joint_depth(q1, L1, L2, q10, q20):
+    """Depth of the joint A below the bed's surface (m; negative above).
+
+    Returns (z_joint).
+    """
+    z_joint = L1*math.cos(q1) - L1*math.cos(q10) - L2*math.cos(q20)
+    return (z_joint,)

@@ -39,8 +39,9 @@ from . import events
 from .dynamics import HEAD as _HEAD
 from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
 from .events import RegimeModel
-from .fixed_step import JOINT_IN_BED, SCHEMES, runner
+from .fixed_step import SCHEMES, runner
 from .integrators import (
+    JOINT_IN_BED,
     REST_MESSAGES,
     Phase,
     PiecewiseSolution,
@@ -338,7 +339,7 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
         run = events.run_regimes(regime_model(p), y0, p, t_max, threshold, max_switches,
                                  until_rest)
         status = int(run["status"])
-        result = ChainResult(t=run["t"], y=run["y"], status=status,
+        result = SimulationResult(t=run["t"], y=run["y"], status=status,
                              stopping_time=run["stopping_time"] if status == 0 else None,
                              method=method, phases=run["phases"], steps=run["steps"],
                              sol=PiecewiseSolution(run["pieces"]))
@@ -355,7 +356,7 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
     reason = {0: "stopping criterion", 1: "t_max", 2: "tip left the bed",
               5: "step too coarse (unstable)", JOINT_IN_BED: f"joint {joint} reached the bed"}
     phases = [Phase(0.0, float(t_end), "fixed step", None, None, reason[status])]
-    result = ChainResult(t=ts, y=ys, status=status,
+    result = SimulationResult(t=ts, y=ys, status=status,
                          stopping_time=float(t_end) if status == 0 else None, method=method,
                          phases=phases, steps=int(steps), sol=_linear(ts, ys))
     result.extras = _summaries(np.column_stack([y0, ext, ys[:, -1]]), p)
@@ -448,8 +449,7 @@ def stop_summary(result, p, until_rest, failure=None) -> dict:
             final = JOINT_IN_BED
         else:
             final = failure or (result.status if result.status != 0 else 1)
-        out["final_status"] = ({**REST_MESSAGES, JOINT_IN_BED: "a joint reached the bed "
-                                "before rest"})[final]
+        out["final_status"] = REST_MESSAGES[final]
     return out
 
 
@@ -469,7 +469,7 @@ def _one_link(q0_deg, dq0, chain, method, step, t_max, record_every, until_rest,
         if record_every is not None:
             kwargs["record_every"] = record_every
     single = simulate_single(q0_deg, dq0, model=model, **kwargs)
-    result = ChainResult(t=single.t, y=single.y, status=single.status,
+    result = SimulationResult(t=single.t, y=single.y, status=single.status,
                          stopping_time=single.stopping_time, method=method,
                          phases=single.phases, steps=single.steps, sol=single.sol)
     ex = single.extras
@@ -484,21 +484,6 @@ def _one_link(q0_deg, dq0, chain, method, step, t_max, record_every, until_rest,
         if key in ex:
             result.extras[key] = ex[key]
     return result
-
-
-CHAIN_STATUS_MESSAGES = {JOINT_IN_BED: "a joint above the tip reached the bed's surface (the "
-                                       "model covers the last link's immersed part only)"}
-
-
-class ChainResult(SimulationResult):
-    """A :class:`~granlib.integrators.SimulationResult` that also knows the chain's own
-    status 7 (a joint in the bed)."""
-
-    @property
-    def message(self) -> str:
-        if self.status in CHAIN_STATUS_MESSAGES:
-            return CHAIN_STATUS_MESSAGES[self.status]
-        return super().message
 
 
 def _linear(ts, ys):

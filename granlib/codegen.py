@@ -94,6 +94,15 @@ def single_sources():
     return out
 
 
+def double_joint_depth(d):
+    """The depth (m) of the double pendulum's joint A below the bed's surface -- the tip's
+    depth at impact --, positive below it, from :func:`granlib.derivation.derive_double`'s
+    result ``d``."""
+    tip = 2 * d.r_C2 - d.r_A
+    surface = tip[2].subs({d.q1: d.symbols["q10"], d.q2: d.symbols["q20"]})
+    return d.r_A[2] - surface
+
+
 def double_sources():
     """The Python sources (a list of str, one per function) of the double pendulum's
     generated kinematics, dynamics (Eq. 6-7), velocity Jacobian of E and energy, from
@@ -118,6 +127,7 @@ def double_sources():
                      B[0, 0], B[0, 1], B[1, 0], B[1, 1]], fns, s),
              plain_symbols([J[0, 0], J[0, 1], J[1, 0], J[1, 1], acc[0], acc[1]], fns, s),
              plain_symbols([d.kinetic_energy, d.potential_energy], fns, s))
+    joint = plain_symbols([double_joint_depth(d)], fns, s)
     pars = ["m1", "m2", "L1", "L2", "q10", "q20", "g"]
     state = ["q1", "q2", "dq1", "dq2"]
     return [
@@ -132,6 +142,9 @@ def double_sources():
                          "V_E = J @ [q1', q2'] and dV_E/dt = J @ [q1'', q2''] + Jdot."),
         _function_source("double_energy", state + pars, list(zip(names[3], exprs[3], strict=True)),
                          "Kinetic and potential energy (J)."),
+        _function_source("double_joint_depth", ["q1", "L1", "L2", "q10", "q20"],
+                         [("z_joint", joint[0])],
+                         "Depth of the joint A below the bed's surface (m; negative above)."),
     ]
 
 

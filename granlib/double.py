@@ -60,6 +60,7 @@ from .events import REGIME_NAMES, RegimeModel
 from .forces import immersed_volume
 from .integrators import (
     ENERGY_CHECK_EVERY,
+    JOINT_IN_BED,
     REST_MESSAGES,
     Phase,
     PiecewiseSolution,
@@ -272,6 +273,20 @@ def regime_rhs(t, y, p, mode_x, mode_z):
     return out
 
 
+@register_jitable(inline="always")
+def _joint_depth(y, p):
+    """Depth of the joint A below the bed's surface (m; negative above it)."""
+    return K.double_joint_depth(y[0], p[_L1], p[_L2], p[_Q10], p[_Q20])[0]
+
+
+@jit
+def _joint_depths(y, p):
+    """:func:`_joint_depth` as the one-entry array :class:`granlib.events.RegimeModel` takes."""
+    out = np.empty(1)
+    out[0] = _joint_depth(y, p)
+    return out
+
+
 @jit
 def _tip_rate(y, p):
     # dz_tip/dt: the velocity of E when the surface passes through the tip (q10, q20 := q1, q2
@@ -294,7 +309,7 @@ def tip_velocity(q1, q2, dq1, dq2, L1, L2):
 rk4_step_reference = make_rk4_step(rhs_sign)
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _rk4_step(q1, q2, dq1, dq2, h, p):
     """One classical RK4 step of the ``rhs_sign`` system on scalars.
 
@@ -332,7 +347,7 @@ def rk4_steps(y0, h, n, p):
     return np.array([q1, q2, dq1, dq2])
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _heun_step(q1, q2, dq1, dq2, h, p):
     """One Heun (explicit trapezoid) step of the ``rhs_sign`` system on scalars.
 
@@ -351,7 +366,7 @@ def _heun_step(q1, q2, dq1, dq2, h, p):
             dq1 + u * a1 + u * b1, dq2 + u * a2 + u * b2, z, vx, vz)
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _fixed_step(scheme, q1, q2, dq1, dq2, h, p):
     """The step of :data:`FIXED_STEP_SCHEMES` ``scheme`` (0 = RK4, 1 = Heun)."""
     if scheme == 1:
@@ -429,7 +444,9 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
             flips_z += sz != sz_old
             sx_old = sx
             sz_old = sz
-            if z < 0.0:
+            if _joint_depth(y, p) >= 0.0:
+                status = JOINT_IN_BED
+            elif z < 0.0:
                 status = 2
             elif abs(y[2]) < threshold and abs(y[3]) < threshold:
                 status = 0
@@ -504,24 +521,20 @@ def _regime_rhs_c(t, y, args, out):
         out[i] = r[i]
 
 
-_NO_JOINTS = np.empty(0)
-
-
 @jit
 def _regime_events_c(t, y, args, out):
-    # every event of the regime for granlib.dopri (events.compiled_events_layout); the
-    # double pendulum has no joint events
+    # every event of the regime for granlib.dopri (events.compiled_events_layout)
     k = args.size
     mx, mz = args[k - 4], args[k - 3]
     r = regime_terms(y, args, mx, mz)
-    events.fill_regime_events(out, 2, y, r, _tip_rate(y, args), _NO_JOINTS, args)
+    events.fill_regime_events(out, 2, y, r, _tip_rate(y, args), _joint_depths(y, args), args)
 
 
 def regime_model(p) -> RegimeModel:
     """The double pendulum (packed parameters ``p``) as :mod:`granlib.events` sees it."""
     return RegimeModel(n=2, regime_terms=regime_terms, regime_rhs=regime_rhs, kinematics=_kin3,
                        tip_rate=_tip_rate, mass_jacobian=_mass_jacobian,
-                       length=float(p[_L1] + p[_L2]),
+                       length=float(p[_L1] + p[_L2]), joint_depths=_joint_depths,
                        compiled=(_regime_rhs_c, _regime_events_c) if COMPILED_SOLVER else None)
 
 
@@ -647,7 +660,8 @@ def simulate_double(q10_deg: float = 75.0, q20_deg: float = 45.0, dq10: float = 
             energy_tolerance(y0, p))
         phases = [Phase(0.0, float(t_end), "fixed step", None, None,
                         {0: "stopping criterion", 1: "t_max", 2: "tip left the bed",
-                         5: "step too coarse (unstable)"}[status])]
+                         5: "step too coarse (unstable)",
+                         JOINT_IN_BED: "joint 1 reached the bed"}[status])]
         result = SimulationResult(t=ts, y=ys, status=int(status),
                                   stopping_time=float(t_end) if status == 0 else None,
                                   method=method, phases=phases, steps=int(n),

@@ -44,7 +44,6 @@ vertical ones for plunging and withdrawing (N); ``V_E`` (2, m/s); ``z_tip`` (m).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -52,11 +51,13 @@ import numpy as np
 from numba.extending import register_jitable
 
 from .integrators import (
+    JOINT_IN_BED,
     MAX_RHS_EVALUATIONS,
     SURFACE_TOL,
     CountedRHS,
     Phase,
     guarded_solve_ivp,
+    jit,
     missed_crossing,
     missed_crossing_compiled,
     trimmed,
@@ -66,7 +67,7 @@ from .integrators import event as _event
 __all__ = ["RegimeModel", "Layout", "layout", "mlcp", "project", "run_regimes", "regime_name",
            "REGIME_NAMES", "RTOL", "ATOL", "MLCP_TOL", "JOINT_IN_BED",
            "VELOCITY_TOL", "regime_args", "compiled_events_layout", "fill_regime_events",
-           "regime_acceleration"]
+           "regime_acceleration", "mlcp_modes"]
 
 #: Relative and absolute tolerances of the adaptive integration of each regime (DOP853).
 RTOL, ATOL = 1e-11, 1e-12
@@ -78,9 +79,6 @@ MLCP_TOL = 1e-9
 #: starting exactly on it is not ended at its start: above round-off of velocities of order
 #: 1 m/s, and a shift of the located instant by ``VELOCITY_TOL / abs(dV/dt)``, about 1e-15 s.
 VELOCITY_TOL = 1e-15
-
-#: Status of a run that ended because a joint above the tip reached the bed's surface.
-JOINT_IN_BED = 7
 
 #: Regime name for (mode_x held, mode_z held).
 REGIME_NAMES = {(False, False): "free", (False, True): "sliding z", (True, False): "sliding x",
@@ -207,6 +205,95 @@ def bounds(r, lay: Layout):
     return (np.array([-r[lay.s_x], -r[lay.s_p]]), np.array([r[lay.s_x], r[lay.s_w]]))
 
 
+#: The choices of a zero component in the MLCP, in the order they are tried: moving in +,
+#: moving in -, held (ties between choices keep the earlier one).
+_CHOICES = (1.0, -1.0, 0.0)
+
+
+@jit
+def mlcp_modes(r, n, zero_x, zero_z, mode_x, mode_z, tol):
+    """The MLCP of :func:`mlcp` on the regime terms ``r`` (:func:`layout`, ``n`` degrees of
+    freedom; evaluated with the zero components' modes set to +1): ``(found, mode_x,
+    mode_z)``, the modes of the zero components replaced by the consistent choice.  ``found``
+    is False only if no choice can be assessed (non-finite terms).  Compiled: the 1 x 1 and
+    2 x 2 systems are solved in closed form."""
+    for i in range(3 * n, 3 * n + 11):
+        if not math.isfinite(r[i]):
+            return False, mode_x, mode_z
+    a0 = (r[3 * n], r[3 * n + 1])
+    w = ((r[3 * n + 2], r[3 * n + 3]), (r[3 * n + 4], r[3 * n + 5]))
+    lo = (-r[3 * n + 8], -r[3 * n + 9])
+    hi = (r[3 * n + 8], r[3 * n + 10])
+    zero = (zero_x, zero_z)
+    known = (0.0 if zero_x else r[3 * n + 6], 0.0 if zero_z else r[3 * n + 7])
+    acc_known = (a0[0] + w[0][0] * known[0] + w[0][1] * known[1],
+                 a0[1] + w[1][0] * known[0] + w[1][1] * known[1])
+    # violations are measured per component against the size of the terms that make them up
+    # (the round-off they can carry): one scale for both would let a huge bound of one (a
+    # withdrawing bound of 1e11 N at a large exponent lambda) swamp the other
+    span = (max(abs(hi[0] - lo[0]), 1e-300), max(abs(hi[1] - lo[1]), 1e-300))
+    both = zero_x and zero_z
+    first = 0 if zero_x else 1              # the only zero component when one is zero
+    best_x, best_z = mode_x, mode_z
+    best_violation = math.inf
+    found = False
+    choice = np.zeros(2)
+    force = np.zeros(2)
+    for index in range(9 if both else 3):
+        if both:
+            choice[0] = _CHOICES[index // 3]
+            choice[1] = _CHOICES[index % 3]
+        else:
+            choice[first] = _CHOICES[index]
+        for c in range(2):
+            force[c] = known[c]
+            if zero[c] and choice[c] != 0.0:
+                # moving in + is opposed by the lower bound, in - by the upper one
+                force[c] = lo[c] if choice[c] > 0.0 else hi[c]
+        held_x = zero_x and choice[0] == 0.0
+        held_z = zero_z and choice[1] == 0.0
+        if held_x and held_z:
+            det = w[0][0] * w[1][1] - w[0][1] * w[1][0]
+            squares = w[0][0] ** 2 + w[0][1] ** 2 + w[1][0] ** 2 + w[1][1] ** 2
+            root = math.sqrt(max(squares * squares - 4.0 * det * det, 0.0))
+            # the 2-norm condition number s_max / s_min = s_max^2 / |det|
+            if det == 0.0 or 0.5 * (squares + root) / abs(det) > 1e10:
+                continue
+            b0, b1 = -acc_known[0], -acc_known[1]
+            force[0] = (b0 * w[1][1] - w[0][1] * b1) / det
+            force[1] = (w[0][0] * b1 - w[1][0] * b0) / det
+        elif held_x or held_z:
+            h = 0 if held_x else 1
+            o = 1 - h
+            if w[h][h] == 0.0:
+                continue
+            rhs = acc_known[h] + (w[h][o] * force[o] if zero[o] else 0.0)
+            force[h] = -rhs / w[h][h]
+        violation = 0.0
+        for c in range(2):
+            if not zero[c]:
+                continue
+            acc = acc_known[c]
+            for j in range(2):
+                if zero[j]:
+                    acc += w[c][j] * force[j]
+            scale = abs(a0[c]) + abs(w[c][0]) * abs(force[0]) + abs(w[c][1]) * abs(force[1]) \
+                + 1e-300
+            if choice[c] > 0.0:
+                violation = max(violation, -acc / scale)
+            elif choice[c] < 0.0:
+                violation = max(violation, acc / scale)
+            else:
+                violation = max(violation, (lo[c] - force[c]) / span[c],
+                                (force[c] - hi[c]) / span[c])
+        if violation < best_violation - tol:
+            found = True
+            best_violation = violation
+            best_x = choice[0] if zero_x else mode_x
+            best_z = choice[1] if zero_z else mode_z
+    return found, best_x, best_z
+
+
 def mlcp(model: RegimeModel, y, p, modes, zero):
     """New modes for the components in ``zero`` (velocity 0 at state ``y``), the other
     component's mode and sign-law force kept.
@@ -215,56 +302,21 @@ def mlcp(model: RegimeModel, y, p, modes, zero):
     ``a_c >= 0`` (it moves in +), ``F_c = upper`` and ``a_c <= 0`` (moves in -), or
     ``lower <= F_c <= upper`` and ``a_c = 0`` (held), with ``a = a0 + W F``.  W is symmetric
     positive definite where J_E has rank 2, so exactly one combination is consistent; the
-    <= 9 combinations are enumerated and the one violating the conditions least is taken
-    (ties from round-off).  Where W is singular (two links aligned: E can only move normal to
-    them) holding both components is undetermined and is skipped; the others remain well
-    posed.
+    <= 9 combinations are enumerated (:func:`mlcp_modes`, compiled) and the one violating the
+    conditions least is taken (ties from round-off: the first tried).  Where W is singular (two
+    links aligned: E can only move normal to them) holding both components is undetermined
+    and is skipped; the others remain well posed.
     """
-    lay = model.layout
-    zero = sorted(zero)
+    zero_x, zero_z = 0 in zero, 1 in zero
     # modes of the zero components do not matter for a0, W and the bounds; +1 avoids the
     # both-held equivalent control, which is singular where W is
-    probe = tuple(1.0 if c in zero else modes[c] for c in range(2))
+    probe = (1.0 if zero_x else modes[0], 1.0 if zero_z else modes[1])
     r = model.regime_terms(y, p, *probe)
-    a0 = r[lay.a0:lay.a0 + 2]
-    W = r[lay.w:lay.w + 4].reshape(2, 2)
-    lo, hi = bounds(r, lay)
-    F_known = np.array([0.0 if c in zero else r[lay.force + c] for c in range(2)])
-    acc_known = a0 + W @ F_known
-    # Violations are measured per component against the size of the terms that make them
-    # up (the round-off they can carry): one scale for both components would let a huge
-    # bound of one (a withdrawing bound of 1e11 N at a large exponent lambda) swamp the other
-    # and make every choice look consistent.
-    span = np.maximum(np.abs(hi - lo), 1e-300)
-    best, best_violation = None, math.inf
-    for choice in itertools.product((+1.0, -1.0, 0.0), repeat=len(zero)):
-        F = F_known.copy()
-        fixed = [c for c, m in zip(zero, choice, strict=True) if m != 0.0]
-        held = [c for c, m in zip(zero, choice, strict=True) if m == 0.0]
-        for c in fixed:
-            # moving in + is opposed by the lower bound, in - by the upper one
-            F[c] = lo[c] if choice[zero.index(c)] > 0.0 else hi[c]
-        if held:
-            W_hh = W[np.ix_(held, held)]
-            if np.linalg.cond(W_hh) > 1e10:
-                continue
-            F[held] = np.linalg.solve(W_hh, -(acc_known[held] + W[np.ix_(held, fixed)] @ F[fixed]))
-        acc = acc_known + W[:, zero] @ F[zero]
-        scale_a = np.abs(a0) + np.abs(W) @ np.abs(F) + 1e-300
-        violation = 0.0
-        for c, m in zip(zero, choice, strict=True):
-            if m > 0.0:
-                violation = max(violation, -acc[c] / scale_a[c])
-            elif m < 0.0:
-                violation = max(violation, acc[c] / scale_a[c])
-            else:
-                violation = max(violation, (lo[c] - F[c]) / span[c], (F[c] - hi[c]) / span[c])
-        if violation < best_violation - MLCP_TOL:
-            best, best_violation = choice, violation
-    new = list(modes)
-    for c, m in zip(zero, best, strict=True):
-        new[c] = m
-    return tuple(new)
+    found, mode_x, mode_z = mlcp_modes(r, model.n, zero_x, zero_z, float(modes[0]),
+                                       float(modes[1]), MLCP_TOL)
+    if not found:
+        raise FloatingPointError("the switch's complementarity problem has non-finite terms")
+    return (mode_x, mode_z)
 
 
 def project(model: RegimeModel, y, p, modes):

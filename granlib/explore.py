@@ -37,10 +37,11 @@ import sympy as sp
 from sympy.printing.jscode import JavascriptCodePrinter
 
 from . import forces
-from .codegen import plain_symbols
+from .codegen import double_joint_depth, plain_symbols
 from .derivation import derive_double, derive_single, linear_form, t
 from .double import simulate_double
 from .double import validate_impact as validate_double_impact
+from .integrators import JOINT_IN_BED
 from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
 from .single import simulate_single
 from .single import validate_impact as validate_single_impact
@@ -56,7 +57,7 @@ __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantiz
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
 STOP_KINDS = {0: "turning point", 1: "rest", 2: "tip left the bed", 3: "t_max reached",
-              4: "no stop (other)"}
+              4: "no stop (other)", 5: "joint reached the bed"}
 
 #: Regimes of the double pendulum's events method, as codes for the page's timeline.
 REGIME_CODES = {"free": 0, "sliding z": 1, "sliding x": 2, "stick": 3}
@@ -173,7 +174,7 @@ def _map(function, cases, jobs):
 def _stop_code(result) -> int:
     if result.status == 0:
         return 1 if result.extras.get("stop_kind") == "rest" else 0
-    return {2: 2, 1: 3}.get(result.status, 4)
+    return {2: 2, 1: 3, JOINT_IN_BED: 5}.get(result.status, 4)
 
 
 def _single_case(case):
@@ -420,13 +421,15 @@ def _double_equations():
     dyn = plain_symbols([A[0, 0], A[0, 1], A[1, 0], A[1, 1], b[0], b[1],
                          B[0, 0], B[0, 1], B[1, 0], B[1, 1]], fns, s)
     jac = plain_symbols([J[0, 0], J[0, 1], J[1, 0], J[1, 1], drift[0], drift[1]], fns, s)
+    joint = plain_symbols([double_joint_depth(d)], fns, s)
     return [("kinematics", state + lengths,
              list(zip(["z_tip", "L_E", "V_Ex", "V_Ez"], kin, strict=True))),
             ("dynamics", state + ["m1", "m2", "L1", "L2", "q10", "q20", "g"],
              list(zip(["A11", "A12", "A21", "A22", "b1", "b2", "B11", "B12", "B21", "B22"], dyn,
                       strict=True))),
             ("velocity_jacobian", state + lengths,
-             list(zip(["J11", "J12", "J21", "J22", "Jdot_x", "Jdot_z"], jac, strict=True)))]
+             list(zip(["J11", "J12", "J21", "J22", "Jdot_x", "Jdot_z"], jac, strict=True))),
+            ("joint_depth", ["q1", "L1", "L2", "q10", "q20"], [("z_joint", joint[0])])]
 
 
 def double_model_js(model: DoublePendulum | None = None) -> str:

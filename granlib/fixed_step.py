@@ -17,15 +17,12 @@ import numpy as np
 from numba.extending import register_jitable
 
 from .dynamics import kernels
-from .integrators import ENERGY_CHECK_EVERY, jit, track_extremes
+from .integrators import ENERGY_CHECK_EVERY, JOINT_IN_BED, jit, track_extremes
 
 __all__ = ["SCHEMES", "runner", "JOINT_IN_BED"]
 
 #: The fixed-step methods and the code of their step in the compiled loop.
 SCHEMES = {"euler": 0, "heun": 1, "rk4": 2}
-
-#: Status of a run that ended because a joint above the tip reached the bed's surface.
-JOINT_IN_BED = 7
 
 
 @functools.cache

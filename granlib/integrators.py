@@ -30,7 +30,8 @@ from numba.extending import register_jitable
 
 __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "SimulationResult",
            "PiecewiseSolution", "event", "jit", "STATUS_MESSAGES", "REST_MESSAGES",
-           "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS", "guarded_solve_ivp",
+           "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
+           "guarded_solve_ivp",
            "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",
            "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL"]
 
@@ -188,7 +189,12 @@ STATUS_MESSAGES = {
     5: "the fixed step is too coarse for these parameters: the solution went unstable "
        "(it gained mechanical energy, which the resistance cannot give, or became non-finite)",
     6: "the adaptive solver failed: the equations became too stiff or singular",
+    7: "a joint above the tip reached the bed's surface (the model covers the last link's "
+       "immersed part only)",
 }
+
+#: Status of a run that ended because a joint above the tip reached the bed's surface.
+JOINT_IN_BED = 7
 
 #: Most right-hand-side evaluations an event-driven run may spend (all regimes together); a
 #: paper case takes a few hundred, so only a pathologically stiff parameter set reaches it.
@@ -402,6 +408,7 @@ REST_MESSAGES = {
     3: "maximum number of regime switches reached before rest",
     4: "maximum number of steps reached before rest",
     6: "the adaptive solver failed before rest",
+    7: "a joint reached the bed before rest",
 }
 
 

@@ -407,11 +407,6 @@ def _check_row(kind, row, out_keys, extra):
     if not_run:
         return status
     if kind == "chain":
-        from .chain import ChainResult
-
-        STATUS_MESSAGES = {  # noqa: N806  (the chain's own message of status 7 too)
-            s: ChainResult(t=None, y=None, status=s, stopping_time=None, method="").message
-            for s in (*STATUS_MESSAGES, JOINT_IN_BED)}
         links = int(row["n"])
         for name in CHAIN_LISTS:
             given = sum(row[_column(f"{name}_{i}")] != "" for i in range(1, CHAIN_MAX_LINKS + 1))
@@ -430,10 +425,6 @@ def _check_row(kind, row, out_keys, extra):
     if row[phases] == "":
         raise _BadCell(f"column {phases} is empty")
     return status
-
-
-#: The chain's status "a joint reached the bed" (:data:`granlib.chain.JOINT_IN_BED`).
-JOINT_IN_BED = 7
 
 
 def _check_bool(cell):

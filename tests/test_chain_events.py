@@ -79,25 +79,28 @@ def test_two_links_events_are_the_double_pendulum_on_the_paper_cases(dq, until_r
 
 
 def test_two_links_events_are_the_double_pendulum_over_a_grid_of_impacts():
+    # joints included: both models end a run whose joint 1 reaches the surface (status 7) at
+    # the same instant, with the joint on the surface there
     same = joints = 0
     for case in _double_grid():
         q10, q20, dq10, dq20 = case
         chain = simulate_chain((q10, q20), (dq10, dq20), t_max=2.0)
         double = simulate_double(q10, q20, dq10, dq20, t_max=2.0)
+        assert chain.status == double.status, case
+        assert chain.message == double.message, case
+        assert [p.regime for p in chain.phases] == [p.regime for p in double.phases], case
+        assert [p.end_reason for p in chain.phases] == [p.end_reason for p in double.phases]
+        assert abs(chain.phases[-1].end - double.phases[-1].end) <= 1e-9, case
         if chain.status == JOINT_IN_BED:
-            # the double pendulum does not look at its joint: at the instant the chain ends,
-            # the double pendulum's own solution has joint 1 on the surface
             joints += 1
-            t_end = chain.phases[-1].end
-            y = double.sol(t_end)[:, 0]
+            y = double.sol(double.phases[-1].end)[:, 0]
             p = PAPER_CHAIN.pack(np.radians((q10, q20)))
             assert abs(joint_depths(y, p)[0]) < 1e-9, case
+            assert double.stopping_time is None
             continue
         same += 1
-        assert chain.status == double.status, case
         if chain.status == 0:
             assert abs(chain.stopping_time - double.stopping_time) <= 1e-9, case
-        assert [p.regime for p in chain.phases] == [p.regime for p in double.phases], case
         assert chain.extras["z_tip_max"] == pytest.approx(double.extras["z_tip_max"],
                                                           rel=1e-9, abs=1e-12)
     assert same >= 30 and joints >= 1

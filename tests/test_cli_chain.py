@@ -53,7 +53,6 @@ def test_the_copied_constants_are_the_engines():
 
     assert CHAIN_MAX_LINKS == codegen.MAX_LINKS == chain.MAX_LINKS
     assert METHODS["chain"] == chain.ALL_METHODS
-    assert sweep.JOINT_IN_BED == chain.JOINT_IN_BED
 
 
 # -- the chain command: JSON ------------------------------------------------------------------

@@ -274,7 +274,7 @@ def test_events_regimes_hold_V_Ez_within_the_static_bounds(dq, events_results):
 
 
 @pytest.mark.parametrize("impact, exit_reason", [
-    ((70.0, 78.0, -2.0, -0.7), "F_z reached -S_p"),   # sliding z left downwards (plunging)
+    ((70.0, 45.0, -2.0, 0.5), "F_z reached -S_p"),    # sliding z left downwards (plunging)
     ((50.0, 30.0, -2.0, -4.6), "F_x reached +S_x"),   # sliding x left towards -x
 ])
 def test_exits_from_sliding_agree_with_rk4(impact, exit_reason):
@@ -426,3 +426,43 @@ def test_events_with_a_huge_withdrawing_bound_switches_once_and_slides(exponent)
 def test_events_refuses_a_step_the_fixed_step_methods_would_refuse(step):
     with pytest.raises(D.ParameterError, match="step"):
         D.simulate_double(method="events", step=step)
+
+
+# -- the joint between the links reaching the bed's surface ------------------------------------
+
+def test_generated_joint_depth_is_the_joint_of_the_derivation():
+    # joint A is L2 cos(q2) above the tip: its depth is the tip's minus that
+    d = DoublePendulum()
+    for q1, q2 in ((1.2, 0.9), (0.3, -0.4), (1.5, 1.4)):
+        z_tip = gen.double_kinematics(q1, q2, 0.0, 0.0, d.L1, d.L2, 1.3, 0.8)[0]
+        z_joint = gen.double_joint_depth(q1, d.L1, d.L2, 1.3, 0.8)[0]
+        assert z_joint == pytest.approx(z_tip - d.L2 * math.cos(q2), abs=1e-15)
+
+
+@pytest.mark.parametrize("method", ["events", "rk4", "heun"])
+def test_a_joint_reaching_the_surface_ends_the_run_with_status_7(method):
+    # steep links struck slowly: the tip sinks until joint A reaches the surface at 0.1477 s
+    # (the model resists the immersed part of link 2 only, so the run cannot go on)
+    r = D.simulate_double(80.0, 70.0, -1.5, 0.5, method=method, step=1e-5)
+    exact = D.simulate_double(80.0, 70.0, -1.5, 0.5)
+    assert r.status == 7 and r.stopping_time is None
+    assert "joint above the tip reached the bed" in r.message
+    assert r.phases[-1].end_reason == "joint 1 reached the bed"
+    t_joint = exact.phases[-1].end
+    p = D.pack(DoublePendulum(), math.radians(80.0), math.radians(70.0))
+    assert abs(D._joint_depth(exact.sol(t_joint)[:, 0], p)) < 1e-9
+    if method == "events":
+        assert r.phases[-1].end == t_joint
+    else:  # the first step that ends with the joint at or below the surface
+        assert 0.0 <= r.phases[-1].end - t_joint <= 1e-5 * (1 + 1e-9)
+    rest = D.simulate_double(80.0, 70.0, -1.5, 0.5, method="events", until_rest=True)
+    assert rest.status == 7 and rest.extras["final_status"] == "a joint reached the bed before rest"
+
+
+def test_the_paper_cases_keep_their_joint_above_the_surface():
+    p = D.pack(DoublePendulum(), math.radians(75.0), math.radians(45.0))
+    for dq in sorted(DOUBLE_STOPPING_TIMES):
+        r = D.simulate_double(75.0, 45.0, dq, dq)
+        assert r.status == 0
+        depths = [D._joint_depth(r.sol(t)[:, 0], p) for t in np.linspace(0, r.stopping_time, 200)]
+        assert max(depths) < -0.1

@@ -215,14 +215,31 @@ STATUS_RUNS = [
                  {"t_max": 0.5, "impact_velocities": [[-5.0, -5.0], [-8.0, -0.2], [-1.0, -1.0]],
                   "method": "heun"},
                  {0, 1}, {"rest", "turning point"}, id="double-stop-rest-t_max"),
+    # a 1.6 m second link on a 2.3 mm first one struck at 500 rad/s: the exact solution
+    # chatters between regimes until its switch limit, the fixed steps blow up; the pair
+    # (-1000, -1) throws the tip out of the bed
     pytest.param("double_pendulum",
-                 {"q10_deg": 89.9, "q20_deg": 89.9, "L1": 1e-4, "L2": 1e-4, "step": 1e-4,
-                  "impact_velocities": [[-500.0, -500.0], [-5.0, -5.0]], "method": "rk4"},
-                 {2, 3, 5, 6}, set(), id="double-left-bed-switches-nonfinite-solver"),
+                 {"q10_deg": 43.0, "q20_deg": 17.0, "m1": 2.6, "m2": 0.17, "L1": 0.0023,
+                  "L2": 1.6, "d_c": 0.23, "rho": 570.0, "g": 13.0, "step": 1e-4,
+                  "impact_velocities": [[-500.0, -500.0], [-1000.0, -1.0]], "method": "rk4"},
+                 {2, 3, 5}, set(), id="double-left-bed-switches-nonfinite"),
     pytest.param("double_pendulum",
-                 {"q10_deg": 85.0, "q20_deg": 85.0, "m1": 0.01, "m2": 0.01, "step": 1e-4,
-                  "impact_velocities": [[-50.0, -50.0]], "method": "heun"},
+                 {"q10_deg": 85.0, "q20_deg": 71.0, "m1": 0.8, "m2": 2e-4, "L1": 0.0053,
+                  "L2": 0.028, "d_c": 0.14, "rho": 870.0, "g": 1.0, "step": 1e-4,
+                  "impact_velocities": [[-500.0, -500.0]], "method": "heun"},
                  {4}, set(), id="double-evaluation-budget"),
+    # found by a random search of the valid range: the exact solution's solver fails at a
+    # switch (L1 in [1.02, 1.05] mm here; the other methods stop or reach t_max)
+    pytest.param("double_pendulum",
+                 {"q10_deg": 66.0, "q20_deg": 48.6, "m1": 0.04, "m2": 0.0026, "L1": 0.00104,
+                  "L2": 0.067, "d_c": 0.44, "rho": 940.0, "g": 16.0, "step": 1e-4,
+                  "impact_velocities": [[-120.0, -120.0]], "method": "events"},
+                 {6}, set(), id="double-solver-failure"),
+    # steep links: joint A reaches the surface before any stop, for every method
+    pytest.param("double_pendulum",
+                 {"q10_deg": 80.0, "q20_deg": 70.0, "t_max": 0.5,
+                  "impact_velocities": [[-1.5, 0.5]], "method": "events"},
+                 {7}, set(), id="double-joint-in-bed"),
 ]
 
 

@@ -382,8 +382,8 @@ def _finite_json(result_summary):
 
 
 def test_every_status_has_a_message():
-    assert set(STATUS_MESSAGES) == {0, 1, 2, 3, 4, 5, 6}
-    assert {4, 6} <= set(REST_MESSAGES)
+    assert set(STATUS_MESSAGES) == {0, 1, 2, 3, 4, 5, 6, 7}
+    assert {4, 6, 7} <= set(REST_MESSAGES)
 
 
 def test_euler_too_coarse_reports_status_5_without_nan():
@@ -401,20 +401,24 @@ def test_euler_too_coarse_reports_status_5_without_nan():
     _finite_json(summary)
 
 
+#: A 1.6 m second link on a 2.3 mm first one: struck at 500 rad/s, RK4 at 1e-4 s is unstable.
+UNSTABLE = dict(m1=2.6, m2=0.17, L1=0.0023, L2=1.6, d_c=0.23, rho=570.0, g=13.0)
+
+
 def test_rk4_too_coarse_reports_status_5_without_nan():
-    # a 10 g chain striking nearly horizontal: RK4 at 1e-4 s is unstable in the drag
-    model = DoublePendulum(m1=0.01, m2=0.01)
-    r = simulate_double(85.0, 85.0, -5.0, -5.0, model, method="rk4", step=1e-4)
+    model = DoublePendulum(**UNSTABLE)
+    r = simulate_double(43.0, 17.0, -500.0, -500.0, model, method="rk4", step=1e-4)
     assert r.status == 5 and r.stopping_time is None
     assert np.all(np.isfinite(r.y)) and r.t[-1] == pytest.approx(r.steps * 1e-4)
     assert all(math.isfinite(v) for v in r.extras.values() if isinstance(v, float))
     # a fine enough step is stable
-    fine = simulate_double(85.0, 85.0, -5.0, -5.0, model, method="rk4", step=1e-6)
-    assert fine.status in (0, 1, 2)
+    fine = simulate_double(43.0, 17.0, -500.0, -500.0, model, method="rk4", step=1e-6)
+    assert fine.status == 0
 
 
 def test_cli_json_of_an_unstable_run_is_valid(capsys):
-    code = main(["double", "--q10", "85", "--q20", "85", "--m1", "0.01", "--m2", "0.01",
+    code = main(["double", "--q10", "43", "--q20", "17", "--dq10", "-500", "--dq20", "-500",
+                 *(f"--{k.replace('d_c', 'dc')}={v}" for k, v in UNSTABLE.items()),
                  "--method", "rk4", "--step", "1e-4", "--json"])
     out = capsys.readouterr().out
     assert code == 0
@@ -488,10 +492,12 @@ def test_stiff_events_run_hits_the_evaluation_budget():
 
 
 def test_events_solver_failure_is_a_status():
-    # 1 mm links struck at 500 rad/s: the step size underflows -- status 6, not a RuntimeError
-    model = DoublePendulum(L1=1e-4, L2=1e-4)
-    r = simulate_double(89.9, 89.9, -500.0, -500.0, model)
-    assert r.status in (4, 6) and r.stopping_time is None
+    # found by a random search of the valid range: the solver fails at a switch -- status 6,
+    # not a RuntimeError (the links stay above the bed: no joint reaches it first)
+    model = DoublePendulum(m1=0.04, m2=0.0026, L1=0.00104, L2=0.067, d_c=0.44, rho=940.0,
+                           g=16.0)
+    r = simulate_double(66.0, 48.6, -120.0, -120.0, model)
+    assert r.status == 6 and r.stopping_time is None
     assert np.all(np.isfinite(r.y))
 
 

@@ -315,6 +315,8 @@
       }
     }
     g.push(r.z + DP.surface_tol * (DP.L1 + DP.L2)); labels.push(["leave"]);
+    // joint A below the surface ends the run: the model resists link 2's immersed part only
+    g.push(-DM.joint_depth(y[0], DP.L1, DP.L2, q10, q20)[0]); labels.push(["joint"]);
     return {g: g, labels: labels};
   }
 
@@ -346,7 +348,7 @@
     return b;
   }
 
-  const STATUS_STOP = 0, STATUS_TMAX = 1, STATUS_LEFT = 2, STATUS_SWITCHES = 3;
+  const STATUS_STOP = 0, STATUS_TMAX = 1, STATUS_LEFT = 2, STATUS_SWITCHES = 3, STATUS_JOINT = 7;
 
   /** The double pendulum from impact to the paper's stopping time (granlib.double
    * .simulate_double, method "events", each regime integrated here with RK4 at step h).
@@ -437,6 +439,7 @@
       out.phases.push({regime: regimeName(modes), start: start, end: tEnd});
       t = tEnd; y = yEnd;
       if (fired[0] === "leave") { status = STATUS_LEFT; break; }
+      if (fired[0] === "joint") { status = STATUS_JOINT; break; }
       // the switch (granlib.events._switch)
       const zero = new Set();
       if (fired[0] === "velocity") { modes[fired[1]] = 0; zero.add(fired[1]); }
@@ -445,7 +448,8 @@
       if (zero.size) modes = mlcp(y, q10, q20, modes, Array.from(zero));
       switches += 1;
     }
-    let stop = status === STATUS_LEFT ? 2 : (status === STATUS_TMAX ? 3 : 4);
+    let stop = status === STATUS_LEFT ? 2 : (status === STATUS_TMAX ? 3
+                                             : (status === STATUS_JOINT ? 5 : 4));
     if (status === STATUS_STOP) {
       const still = [yStop[0], yStop[1], 0, 0];
       const m = mlcp(still, q10, q20, [0, 0], [0, 1]);
@@ -466,7 +470,8 @@
   // the page
   // ---------------------------------------------------------------------------------------
 
-  const STOP_WORDS = ["turning point", "rest", "tip left the bed", "t_max reached", "no stop"];
+  const STOP_WORDS = ["turning point", "rest", "tip left the bed", "t_max reached", "no stop",
+                      "joint reached the bed"];
   const REGIMES = [["free", "#d9d9d9"], ["sliding z", "#f28e2b"], ["sliding x", "#af7aa1"],
                    ["stick", "#4e4e4e"]];
   const BLUE = "#1f77b4", RED = "#d62728", GREEN = "#2ca02c", GREY = "#9a9a9a";
