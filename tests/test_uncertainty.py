@@ -157,7 +157,8 @@ def test_single_faster_impacts_stop_sooner_in_every_draw(single_study):
 
 
 def test_double_pendulum_vertical_coefficients_drive_the_uncertainty():
-    # the chapter's largest total index (lambda while withdrawing) against beta and eta_h
+    # a vertical exponent (lambda while withdrawing) against beta and eta_h, which the
+    # chapter finds nearly inert and of a small share at the fastest impact
     s = run_study("double", DOUBLE, vary="beta,eta_h,lambda_withdraw", n_base=8, seed=0,
                   jobs=1)
     idx = {i.name: i for i in s.sobol(0, seed=0)}
@@ -166,6 +167,21 @@ def test_double_pendulum_vertical_coefficients_drive_the_uncertainty():
     assert s.p_sooner(0, 1) == (1.0, 16)
     summary = s.summary(0)
     assert summary["without_stopping_time"] == 0 and 0.35 < summary["mean"] < 0.43
+
+
+def test_the_batch_path_is_the_sweep_engines_runs(tmp_path):
+    # in memory the runs go to the workers in batches (stopping time, status and message
+    # back); with a csv file through the sweep engine: the same numbers and messages, bit for
+    # bit, on a pool and in this process
+    for kind, cases in (("single", SINGLE[:2]), ("double", DOUBLE)):
+        batch = run_study(kind, cases, n_base=8, jobs=2)
+        alone = run_study(kind, cases, n_base=8, jobs=1)
+        engine = run_study(kind, cases, n_base=8, jobs=2, csv=tmp_path / f"{kind}.csv")
+        for other in (alone, engine):
+            assert np.array_equal(batch.times, other.times, equal_nan=True)
+            assert batch.messages == other.messages
+        assert batch.computed == batch.runs and batch.reused == 0
+    assert batch.messages == [{}, {}] and alone.messages == engine.messages
 
 
 # -- the command line ------------------------------------------------------------------------
