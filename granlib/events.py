@@ -76,9 +76,13 @@ RTOL, ATOL = 1e-11, 1e-12
 MLCP_TOL = 1e-9
 
 #: A velocity component's zero is located this far (m/s) on its far side, so that a regime
-#: starting exactly on it is not ended at its start: above round-off of velocities of order
-#: 1 m/s, and a shift of the located instant by ``VELOCITY_TOL / abs(dV/dt)``, about 1e-15 s.
-VELOCITY_TOL = 1e-15
+#: starting on it (up to the round-off of the switch) is not ended at its start.  It must
+#: stand clear of the round-off of the event function itself: V_E of a few m/s carries about
+#: 1e-15 m/s, and a start value within that noise let the root finder return the regime's
+#: start (a run that switched 200 times at one instant, found in the uncertainty study).  The
+#: located instant moves by ``VELOCITY_TOL / abs(dV/dt)``: about 1e-13 s at the paper's
+#: accelerations of some 10 m/s^2.
+VELOCITY_TOL = 1e-12
 
 #: Regime name for (mode_x held, mode_z held).
 REGIME_NAMES = {(False, False): "free", (False, True): "sliding z", (True, False): "sliding x",

@@ -466,3 +466,22 @@ def test_the_paper_cases_keep_their_joint_above_the_surface():
         assert r.status == 0
         depths = [D._joint_depth(r.sol(t)[:, 0], p) for t in np.linspace(0, r.stopping_time, 200)]
         assert max(depths) < -0.1
+
+
+def test_a_switch_starting_within_the_round_off_of_its_velocity_is_not_ended_at_once():
+    # a draw of the uncertainty study (-5 rad/s, the coefficients 0.73-0.90 of the paper's):
+    # at 0.058984 s V_Ez = 9e-16 m/s, inside the event function's round-off, and with a
+    # tolerance below that noise the root finder returned the regime's start 200 times over
+    # (status 3); the run stops, and where a fine RK4 says
+    from granlib.params import ResistanceCoefficients
+
+    coefficients = ResistanceCoefficients(
+        beta=1291.6524737448058, eta_h=2.179600840676576, eta_v_plunge=7.607910558581352,
+        lambda_plunge=1.0639574239775538, eta_v_withdraw=0.3649436268955469,
+        lambda_withdraw=1.4576024512574075)
+    model = DoublePendulum(coefficients=coefficients)
+    r = D.simulate_double(75.0, 45.0, -5.0, -5.0, model)
+    assert r.status == 0 and r.extras["switches"] < 10
+    assert all(ph.end > ph.start for ph in r.phases[:-1])
+    fine = D.simulate_double(75.0, 45.0, -5.0, -5.0, model, method="rk4", step=1e-7)
+    assert abs(fine.stopping_time - r.stopping_time) < 2e-6
