@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements.lock
 
-.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test
+.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain
 
 all: book
 
@@ -116,14 +116,19 @@ book-test: system-deps $(STAMP)
 unit-tests: $(STAMP)
 	$(NB_ENV) $(PY) -m pytest -q -m "not browser and not built"
 
-# System packages and the venv, then the unit tests, nbval and the book build side by side
-# (TEST_JOBS at once, each one's output printed when it ends: on 2 cores this saves minutes
-# of wall time; TEST_JOBS=1 runs them one after the other), then the PDF from the book's
-# environment beside the browser test, then the tests of the PDF and of the API reference.
+# System packages and the venv, then TEST_JOBS jobs at once (each one's output printed when
+# it ends; TEST_JOBS=1 runs them one after the other): the book build first, and as soon as
+# it is done the browser test and the PDF from the book's environment, then the tests of the
+# PDF and of the API reference -- beside the unit tests and nbval, which fill the other core.
 TEST_JOBS ?= 2
 test: system-deps $(STAMP)
-	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target unit-tests notebooks book
-	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target book-test pdf
+	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target book-chain unit-tests \
+		notebooks
+
+# The book's chain of `make test`: the build, then its browser test and the PDF (sharing the
+# jobs of the make that runs it), then the PDF's tests.
+book-chain: book
+	$(MAKE) --no-print-directory --output-sync=target book-test pdf
 	$(MAKE) --no-print-directory pdf-test
 
 lint: $(STAMP)

@@ -419,6 +419,52 @@ def _event_value(events, which, t, t_old, h, y_old, F, args, ywork, gwork):
     return gwork[which]
 
 
+# The samples of granlib.integrators.missed_crossing_compiled: at module level with its
+# signature, so that numba caches it on disk once (a function compiled inside another is a
+# new closure in every process: compiled again each time, some 2 s per process).
+_SCAN_SIGNATURE = types.Tuple((types.int64,) * 4 + (types.float64,) * 2)(
+    _FUNC, types.float64[::1], types.float64[:, ::1], types.float64[::1],
+    types.float64[:, :, ::1], types.float64, types.float64, types.int64, types.float64[::1],
+    types.int64[::1], types.float64[::1], types.float64[::1], types.float64, types.int64,
+    types.int64, types.int64, types.int64)
+
+
+@numba.njit(_SCAN_SIGNATURE, **_NOPYTHON)
+def scan_checks(events_fn, ts, ys, hs, F, t0, t_end, samples, args, idx, sign, offset,
+                tol, seg0, j0, c0, n_events):
+    """The first sample (``samples`` per step, as np.linspace places them) on (t0, t_end]
+    of a dense solution (``ts, ys, hs, F`` of :class:`DenseSolution`) at which some check
+    ``g = sign * event[idx] - offset`` is below ``-tol``, from the position (seg0, j0, c0)
+    on: ``(found, seg, j, c, t_prev, t_sample)``."""
+    y = np.empty(ys.shape[1])
+    out = np.empty(n_events)
+    seg = seg0
+    while True:
+        a = ts[seg]
+        if a >= t_end:
+            return 0, seg, 0, 0, 0.0, 0.0
+        b = ts[seg + 1] if seg + 1 < ts.size and ts[seg + 1] < t_end else t_end
+        step = (b - a) / samples
+        start = j0 if seg == seg0 else 1
+        if start > 1:
+            prev = (start - 1) * step + a
+        else:
+            prev = a if seg > 0 else t0
+        for j in range(start, samples + 1):
+            t = b if j == samples else j * step + a
+            _dense_at(t, ts[seg], hs[seg], ys[seg], F[seg], y)
+            events_fn(t, y, args, out)
+            first = c0 if (seg == seg0 and j == start) else 0
+            for c in range(first, idx.size):
+                if sign[c] * out[idx[c]] - offset[c] < -tol:
+                    return 1, seg, j, c, prev, t
+            prev = t
+        if b >= t_end:
+            return 0, seg, 0, 0, 0.0, 0.0
+        seg += 1
+
+
+
 @numba.njit(**_NOPYTHON)
 def _brentq(events, which, xa, xb, t_old, h, y_old, F, args, ywork, gwork):
     """Root of event ``which`` on the interpolant in [xa, xb]: the algorithm of scipy's C

@@ -169,7 +169,8 @@ class RegimeModel:
         The chain's length (m): scales the tolerance past which the tip has left the bed.
     joint_depths : callable or None
         ``(y, p) -> depths (m)`` of the joints above the tip (positive below the surface);
-        each reaching 0 ends the run with status :data:`JOINT_IN_BED`.
+        each reaching 0 ends the run with status
+        :data:`~granlib.integrators.JOINT_IN_BED`.
     compiled : tuple or None
         ``(rhs, events)``: the regime's right-hand side and all its event functions
         (:func:`compiled_events_layout`) as compiled functions ``f(t, y, args, out)`` for
@@ -683,7 +684,15 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
             status = 0 if stopping_time is not None else 1
             break
         switches += 1
-        modes = _switch(model, y, p, modes, fired)
+        try:
+            modes = _switch(model, y, p, modes, fired)
+        except FloatingPointError:
+            # the terms of the switch overflowed (an exponent lambda of hundreds on a deep
+            # tip): no regime can be chosen, which is a failure of the solution, not a stop
+            phases.append(Phase(t, t, regime_name(modes), modes[0], modes[1],
+                                "solver failure"))
+            failure = status = 6
+            break
     if stopping_time is not None:
         # until_rest: the criterion was met; how the run went on is in the last phase (and
         # ``joint``)

@@ -285,61 +285,6 @@ def missed_crossing(sol, t0, t_end, checks, tol=1e-12, samples=SCAN_SAMPLES):
     return None
 
 
-_SCAN = None
-
-
-def _compiled_scan():
-    """The compiled sampling of :func:`missed_crossing_compiled` (compiled on first use for
-    every event function at once, cached on disk)."""
-    global _SCAN
-    if _SCAN is None:
-        import numba
-        from numba import types
-
-        from .dopri import _FUNC, _dense_at
-
-        f8, i8 = types.float64, types.int64
-        signature = types.Tuple((i8, i8, i8, i8, f8, f8))(
-            _FUNC, f8[::1], f8[:, ::1], f8[::1], f8[:, :, ::1], f8, f8, i8, f8[::1],
-            i8[::1], f8[::1], f8[::1], f8, i8, i8, i8, i8)
-
-        @numba.njit(signature, cache=True, error_model="numpy")
-        def scan(events_fn, ts, ys, hs, F, t0, t_end, samples, args, idx, sign, offset,
-                 tol, seg0, j0, c0, n_events):
-            # the first sample (``samples`` per step, as np.linspace places them) on
-            # (t0, t_end] at which some check g = sign * event[idx] - offset is below -tol,
-            # from the position (seg0, j0, c0) on: (found, seg, j, c, t_prev, t_sample)
-            y = np.empty(ys.shape[1])
-            out = np.empty(n_events)
-            seg = seg0
-            while True:
-                a = ts[seg]
-                if a >= t_end:
-                    return 0, seg, 0, 0, 0.0, 0.0
-                b = ts[seg + 1] if seg + 1 < ts.size and ts[seg + 1] < t_end else t_end
-                step = (b - a) / samples
-                start = j0 if seg == seg0 else 1
-                if start > 1:
-                    prev = (start - 1) * step + a
-                else:
-                    prev = a if seg > 0 else t0
-                for j in range(start, samples + 1):
-                    t = b if j == samples else j * step + a
-                    _dense_at(t, ts[seg], hs[seg], ys[seg], F[seg], y)
-                    events_fn(t, y, args, out)
-                    first = c0 if (seg == seg0 and j == start) else 0
-                    for c in range(first, idx.size):
-                        if sign[c] * out[idx[c]] - offset[c] < -tol:
-                            return 1, seg, j, c, prev, t
-                    prev = t
-                if b >= t_end:
-                    return 0, seg, 0, 0, 0.0, 0.0
-                seg += 1
-
-        _SCAN = scan
-    return _SCAN
-
-
 def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, tol=1e-12,
                              samples=SCAN_SAMPLES):
     """:func:`missed_crossing` for a :class:`granlib.dopri.DopriResult`, the samples scanned
@@ -353,12 +298,11 @@ def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, 
     """
     from scipy.optimize import brentq
 
-    from .dopri import compiled
+    from .dopri import compiled, scan_checks
 
     d = sol.sol
     if d.n_segments == 0:
         return None
-    scan = _compiled_scan()
     fn = compiled(events_fn)
     idx = np.array([c[0] for c in checks], dtype=np.int64)
     sign = np.array([c[1] for c in checks], dtype=float)
@@ -366,7 +310,7 @@ def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, 
     at = lambda u: np.asarray(d(u), dtype=float).reshape(-1)  # noqa: E731
     seg, j, c = 0, 1, 0
     while True:
-        found, seg, j, c, prev, s = scan(fn, d.ts, d.ys, d.hs, d.F, float(t0), float(t_end),
+        found, seg, j, c, prev, s = scan_checks(fn, d.ts, d.ys, d.hs, d.F, float(t0), float(t_end),
                                          samples, args, idx, sign, offset, float(tol), seg,
                                          j, c, n_events)
         if not found:

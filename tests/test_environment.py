@@ -295,3 +295,30 @@ def f(pdf):
                 "\t\"$$tmp/venv/bin/python\" -m pip freeze\n"
                 "\t$(PY) -m pip install \"$$(grep -i '^pip==' $(LOCK))\" && $(foo $(bar)) x\n")
     assert binaries_in_makefile(makefile) == {"latexmk", "pdftotext", "gs", "dot"}
+
+
+def test_numba_cache_folder_follows_the_sources(tmp_path):
+    # numba keys a cached function on its own file only; granlib keys the whole cache on a
+    # hash of all its sources, so an edit of one module cannot leave another's stale code
+    import hashlib
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import granlib
+
+    here = Path(granlib.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for source in sorted(here.glob("*.py")):
+        digest.update(source.name.encode())
+        digest.update(source.read_bytes())
+    code = "import os, granlib; print(os.environ['NUMBA_CACHE_DIR'])"
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert Path(out).name == f"numba-{digest.hexdigest()[:16]}"
+    mine = str(tmp_path / "cache")
+    out = subprocess.run([sys.executable, "-c", code], env=dict(env, NUMBA_CACHE_DIR=mine),
+                         capture_output=True, text=True, check=True).stdout.strip()
+    assert out == mine

@@ -492,13 +492,24 @@ def test_stiff_events_run_hits_the_evaluation_budget():
 
 
 def test_events_solver_failure_is_a_status():
-    # found by a random search of the valid range: the solver fails at a switch -- status 6,
-    # not a RuntimeError (the links stay above the bed: no joint reaches it first)
-    model = DoublePendulum(m1=0.04, m2=0.0026, L1=0.00104, L2=0.067, d_c=0.44, rho=940.0,
-                           g=16.0)
-    r = simulate_double(66.0, 48.6, -120.0, -120.0, model)
+    # the withdrawing exponent at the top of its range: on the fast impact the withdrawing
+    # bound (z/l)^1000 overflows at a switch, so no regime can be chosen -- status 6, not a
+    # traceback, for the double pendulum and for the same chain of two links
+    from dataclasses import replace
+
+    from granlib.chain import Chain, simulate_chain
+    from granlib.params import ResistanceCoefficients
+
+    coefficients = replace(ResistanceCoefficients(), lambda_withdraw=1e3)
+    r = simulate_double(75.0, 45.0, -5.0, -5.0, DoublePendulum(coefficients=coefficients))
     assert r.status == 6 and r.stopping_time is None
+    assert r.phases[-1].end_reason == "solver failure"
     assert np.all(np.isfinite(r.y))
+    chain = simulate_chain((75.0, 45.0), (-5.0, -5.0), Chain(coefficients=coefficients))
+    assert chain.status == 6 and abs(chain.phases[-1].end - r.phases[-1].end) < 1e-12
+    _, summary = run_case("double", {"lambda_withdraw": 1e3})
+    assert summary["status"] == 6
+    _finite_json(summary)
 
 
 # -- byte-identical re-runs -------------------------------------------------------------------

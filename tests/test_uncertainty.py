@@ -173,15 +173,14 @@ def test_the_batch_path_is_the_sweep_engines_runs(tmp_path):
     # in memory the runs go to the workers in batches (stopping time, status and message
     # back); with a csv file through the sweep engine: the same numbers and messages, bit for
     # bit, on a pool and in this process
-    for kind, cases in (("single", SINGLE[:2]), ("double", DOUBLE)):
-        batch = run_study(kind, cases, n_base=8, jobs=2)
-        alone = run_study(kind, cases, n_base=8, jobs=1)
-        engine = run_study(kind, cases, n_base=8, jobs=2, csv=tmp_path / f"{kind}.csv")
-        for other in (alone, engine):
-            assert np.array_equal(batch.times, other.times, equal_nan=True)
-            assert batch.messages == other.messages
+    for kind, cases, jobs in (("single", SINGLE[:2], 1), ("double", DOUBLE, 2)):
+        batch = run_study(kind, cases, n_base=8, jobs=jobs)
+        engine = run_study(kind, cases, n_base=8, jobs=3 - jobs, csv=tmp_path / f"{kind}.csv")
+        assert np.array_equal(batch.times, engine.times, equal_nan=True)
+        assert batch.messages == engine.messages
         assert batch.computed == batch.runs and batch.reused == 0
-    assert batch.messages == [{}, {}] and alone.messages == engine.messages
+        if kind == "single":  # the fastest impact passes through the bed in some draws
+            assert batch.messages[0] and not batch.messages[1]
 
 
 # -- the command line ------------------------------------------------------------------------
