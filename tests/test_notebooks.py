@@ -207,8 +207,9 @@ NOTEBOOK_METHODS = {"single_pendulum": ("events", "euler"),
 #: parameters cannot reach statuses 3-6 (a scan of the whole valid range found none: its
 #: Euler overshoots leave the bed instead of blowing up).  The double pendulum's reach every
 #: status but 6: its solver fails only where the resistance coefficients, which the notebook
-#: does not vary, overflow (tests/test_reliability.py); random searches of its parameters'
-#: valid range (12 000 cases) found no other failure.
+#: does not vary, overflow (tests/test_reliability.py); a random search of its parameters'
+#: valid range (up to 3 000 cases in 15 minutes, light and short links at high rates) found
+#: no other failure.
 STATUS_RUNS = [
     pytest.param("single_pendulum",
                  {"q0_deg": 34.0, "impact_velocities": [-12.0, -3.0, -0.5, -0.05],
