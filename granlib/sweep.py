@@ -721,9 +721,26 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+def _block_signals():
+    """Block SIGINT and SIGTERM in this thread; returns what :func:`_unblock_signals` needs."""
+    if not hasattr(signal, "pthread_sigmask"):
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+
+
+def _unblock_signals(previous) -> None:
+    if previous is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def _worker_main(conn, parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # started with them blocked (WorkerPool._start)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
     _die_with_parent(parent)
     while True:
         try:
@@ -762,8 +779,15 @@ class WorkerPool:
     def _start(self):
         mine, theirs = self._ctx.Pipe()
         proc = self._ctx.Process(target=_worker_main, args=(theirs, os.getpid()), daemon=True)
-        proc.start()
-        _WORKERS.add(proc.pid)
+        # A signal between the worker's start and its registration would leave it unkilled,
+        # reading its start-up data from a pipe the exiting parent closes: a traceback on the
+        # shared stderr.  The signals wait until it is registered (the handler kills it then).
+        blocked = _block_signals()
+        try:
+            proc.start()
+            _WORKERS.add(proc.pid)
+        finally:
+            _unblock_signals(blocked)
         theirs.close()
         return proc, mine
 
