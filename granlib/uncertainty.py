@@ -417,13 +417,6 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     jobs = _check_jobs(jobs)
     mode = _check_progress(progress)
     multipliers, runs = study_jobs(kind, facs, cases, n_base, seed)
-    if csv is None and scheduler is None:
-        # in memory on local processes: the batch path (each run validated and run once, in
-        # a worker, which sends back its stopping time, status and message only)
-        times, status, messages = _batch(kind, runs, method, jobs, mode, isolate)
-        counts = {"computed": len(runs), "reused": 0}
-        return _study(kind, facs, cases, n_base, seed, method, multipliers, times, status,
-                      messages, counts)
     reasons = []
     for inputs in runs:
         try:
@@ -468,61 +461,3 @@ def _study(kind, facs, cases, n_base, seed, method, multipliers, times, status, 
             missing[i % k][m] = missing[i % k].get(m, 0) + 1
     return Study(kind, facs, cases, n_base, seed, multipliers, times, missing, method,
                  counts["computed"], counts["reused"])
-
-
-def _run_times(job):
-    """A worker's batch of runs: ``(kind, method, [inputs, ...])`` -> ``[(stopping time or
-    NaN, status, message), ...]``; an invalid run is status ``INVALID`` with the reason, a run
-    that raises (a defect) status ``FAILED``, as the sweeps write them."""
-    from .cases import run_case
-    from .sweep import FAILED, INVALID
-
-    kind, method, runs = job
-    out = []
-    for inputs in runs:
-        try:
-            result, _ = run_case(kind, inputs, method=method)
-        except ParameterError as exc:
-            out.append((math.nan, INVALID, f"invalid input: {exc}"))
-            continue
-        except Exception as exc:  # a defect of granlib: the study says which run
-            out.append((math.nan, FAILED, f"the computation failed: {type(exc).__name__}: "
-                                          f"{exc}"))
-            continue
-        t = result.stopping_time if result.status == 0 else None
-        out.append((math.nan if t is None else float(t), int(result.status), result.message))
-    return out
-
-
-def _batch(kind, runs, method, jobs, mode, isolate):
-    """Every run's (stopping time, status, message), in order, on ``jobs`` worker processes
-    (:class:`granlib.sweep.WorkerPool`, batches of runs) or in this process (``jobs`` 1 and
-    not ``isolate``); ``mode`` the progress display of :func:`granlib.sweep.run_sweep`."""
-    from .sweep import FAILED, WorkerPool, _Progress
-
-    bar = _Progress(len(runs), mode)
-    # batches small enough for an even load and a live progress display, large enough that
-    # the pipe's traffic is a small part of the work
-    size = max(1, min(256, len(runs) // (8 * jobs) or 1))
-    batches = [runs[i:i + size] for i in range(0, len(runs), size)]
-    results = [None] * len(batches)
-    try:
-        if jobs == 1 and not isolate:
-            for i, batch in enumerate(batches):
-                results[i] = _run_times((kind, method, batch))
-                for _ in batch:
-                    bar.update()
-        else:
-            with WorkerPool(min(jobs, len(batches))) as pool:
-                work = [(kind, method, batch) for batch in batches]
-                for index, ok, value in pool.imap(_run_times, work):
-                    if not ok:  # the batch's worker died
-                        value = [(math.nan, FAILED, f"the computation failed: {value[0]}: "
-                                                    f"{value[1]}")] * len(batches[index])
-                    results[index] = value
-                    for _ in value:
-                        bar.update()
-    finally:
-        bar.close()
-    flat = [r for batch in results for r in batch]
-    return ([r[0] for r in flat], [r[1] for r in flat], [r[2] for r in flat])

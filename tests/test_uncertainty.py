@@ -170,9 +170,8 @@ def test_double_pendulum_vertical_coefficients_drive_the_uncertainty():
 
 
 def test_the_batch_path_is_the_sweep_engines_runs(tmp_path):
-    # in memory the runs go to the workers in batches (stopping time, status and message
-    # back); with a csv file through the sweep engine: the same numbers and messages, bit for
-    # bit, on a pool and in this process
+    # in memory and through a csv file (the rows written, then read back): the same numbers
+    # and messages, bit for bit, on a pool and in this process
     for kind, cases, jobs in (("single", SINGLE[:2], 1), ("double", DOUBLE, 2)):
         batch = run_study(kind, cases, n_base=8, jobs=jobs)
         engine = run_study(kind, cases, n_base=8, jobs=3 - jobs, csv=tmp_path / f"{kind}.csv")
