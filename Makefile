@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements.lock
 
-.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain
+.PHONY: all book test reproduce unit unit-tests notebooks execute book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain
 
 all: book
 
@@ -102,10 +102,22 @@ pdf-test: system-deps $(STAMP)
 	GRANLIB_BUILT_TEST=1 $(NB_ENV) $(PY) -m pytest -q -m built tests/test_pdf.py \
 		tests/test_api_reference.py -p no:cacheprovider
 
-# nbval on the stored notebooks (only the '# NBVAL_CHECK_OUTPUT' cells are compared).
+# nbval on the stored notebooks (only the '# NBVAL_CHECK_OUTPUT' cells are compared), with
+# the compiled code built for another CPU: numba's generic x86-64 target and an empty cache of
+# its own, so that the stored outputs (executed on some other machine) are shown to hold on a
+# machine whose floating point differs in the last bits.  NBVAL_CPU= runs them for this CPU.
+NBVAL_CPU ?= generic
 notebooks: $(STAMP)
-	$(NB_ENV) $(PY) -m pytest --nbval-lax --nbval-current-env \
+	@set -e; cache=$$(mktemp -d); trap 'rm -rf "$$cache"' EXIT; \
+	$(NB_ENV) $(if $(NBVAL_CPU),NUMBA_CPU_NAME=$(NBVAL_CPU)) NUMBA_CACHE_DIR="$$cache" \
+		$(PY) -m pytest --nbval-lax --nbval-current-env \
 		--nbval-sanitize-with tests/nbval_sanitize.cfg notebooks/ -p no:cacheprovider
+
+# Re-execute every notebook in place (papermill, two at a time), as they are committed: the
+# stored outputs are what nbval compares and what a reader of the .ipynb sees.
+execute: $(STAMP)
+	ls notebooks/*.ipynb | $(NB_ENV) xargs -P 2 -I{} $(VENV)/bin/papermill --cwd notebooks \
+		-k python3 --no-progress-bar {} {}
 
 # Browser test of the built book; a missing build or browser fails here, it does not skip.
 book-test: system-deps $(STAMP)

@@ -55,8 +55,8 @@ def _source(cell) -> str:
 def glued_values(nb: dict) -> dict:
     """``{name: value}`` of the ``myst_nb.glue`` outputs of an executed notebook.
 
-    A glued output carries ``metadata.scrapbook.name``; with ``display=False`` its mime types
-    are prefixed (``application/papermill.record/text/plain``).
+    A glued output carries ``metadata.scrapbook.name``; its mime types are plain when it is
+    displayed and prefixed (``application/papermill.record/text/plain``) when it is not.
     """
     values = {}
     for cell in nb["cells"]:
@@ -95,6 +95,58 @@ def test_stored_executed(name):
     assert checked, f"{name}.ipynb has no '# NBVAL_CHECK_OUTPUT' cell for nbval to compare"
     empty = [_source(c).splitlines()[0] for c in checked if not c.get("outputs")]
     assert not empty, f"{name}.ipynb: checked cells stored without outputs: {empty}"
+
+
+#: The most digits after the point that a number in a checked cell may print.  nbval
+#: compares text exactly, and compiled floating point differs in the last bits between CPUs
+#: (numba compiles for the host); six decimals (a stopping time to 1 µs) is what the book's
+#: claims need, and a value would have to lie within ~1e-15 s of a rounding boundary for
+#: another CPU to print it differently.
+CHECKED_DECIMALS = 6
+_NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.(\d+))?(?:[eE][-+]?\d+)?")
+
+
+def checked_number_problems(text: str) -> list[str]:
+    """The numbers of ``text`` printed with more than ``CHECKED_DECIMALS`` decimals."""
+    return [m.group(0) for m in _NUMBER.finditer(text)
+            if m.group(1) is not None and len(m.group(1)) > CHECKED_DECIMALS]
+
+
+def test_checked_number_problems_finds_long_floats():
+    assert checked_number_problems("t = 0.38969858738283336 s") == ["0.38969858738283336"]
+    assert checked_number_problems("stopping time 0.389608 s, 1.5e-07, 42") == []
+
+
+@pytest.mark.parametrize("name", _notebook_names())
+def test_checked_cells_are_portable(name):
+    """What nbval compares holds on any CPU: a checked cell prints text only (no glued or
+    displayed value, whose repr has every digit of a float), at most six decimals a number."""
+    nb = _load(name)
+    for cell in nb["cells"]:
+        if cell["cell_type"] != "code" or "# NBVAL_CHECK_OUTPUT" not in _source(cell):
+            continue
+        first = _source(cell).splitlines()[1:2]
+        kinds = {out["output_type"] for out in cell.get("outputs", [])}
+        assert kinds <= {"stream"}, f"{name}.ipynb, checked cell {first}: outputs {kinds}"
+        assert "glue(" not in _source(cell), f"{name}.ipynb, checked cell {first} glues"
+        for out in cell.get("outputs", []):
+            text = "".join(out["text"]) if isinstance(out["text"], list) else out["text"]
+            bad = checked_number_problems(text)
+            assert not bad, f"{name}.ipynb, checked cell {first} prints {bad[:3]}"
+
+
+@pytest.mark.parametrize("name", _notebook_names())
+def test_glued_outputs_are_displayed(name):
+    """An executed chapter opened in Jupyter shows what it glues: no ``display=False`` (its
+    outputs live only under ``application/papermill.record/``, which no viewer shows); the
+    book shows each glued output once, where it is pasted (book/_ext/granlib_book.py)."""
+    nb = _load(name)
+    hidden = [out["metadata"]["scrapbook"]["name"] for cell in nb["cells"]
+              for out in cell.get("outputs", [])
+              if out.get("metadata", {}).get("scrapbook", {}).get("mime_prefix")]
+    assert not hidden, f"{name}.ipynb glues without displaying: {hidden[:5]}"
+    sources = [_source(c) for c in nb["cells"] if c["cell_type"] == "code"]
+    assert not [s for s in sources if "display=False" in s], f"{name}.ipynb: display=False"
 
 
 @pytest.mark.parametrize("name", ["single_pendulum", "double_pendulum"])

@@ -18,6 +18,12 @@ sphinx-jupyterbook-latex numbers figures and equations per chapter in a book wit
 An output that only a browser can show (an animation, an interactive plot: IPython's ``HTML``
 object) falls back in print on its text form, ``<IPython.core.display.HTML object>``; the PDF
 says instead that the output is in the HTML edition.
+
+A glued output is shown where the text pastes it, not also in the cell that glued it.  The
+chapters glue with ``display=True``, so that an executed notebook opened in Jupyter (a re-run,
+say) shows its figures, tables and verdicts in the cells that make them; myst-nb would then
+render each twice in the book, so the book drops the glued outputs from their cells (the glue
+data itself is kept; see :func:`_glued_outputs_shown_where_pasted`).
 """
 
 from __future__ import annotations
@@ -190,7 +196,40 @@ def _number_through_the_book(app: Sphinx) -> None:
         app.config.numfig_secnum_depth = 0
 
 
+def _drop_glued_outputs(extract):
+    """Wrap myst-nb's ``extract_glue_data_cell``: the cell keeps only its outputs that are not
+    glued (those carry ``metadata["scrapbook"]``, with or without ``display``)."""
+    if getattr(extract, "_granlib_drops_glued", False):
+        return extract
+
+    def extract_glue_data_cell(cell):
+        data = extract(cell)
+        if data:
+            cell.outputs = [o for o in cell.get("outputs", [])
+                            if "scrapbook" not in o.get("metadata", {})]
+        return data
+
+    extract_glue_data_cell._granlib_drops_glued = True
+    return extract_glue_data_cell
+
+
+def _glued_outputs_shown_where_pasted() -> None:
+    """Make myst-nb (1.4, pinned) render a glued output only where it is pasted.
+
+    myst-nb keeps a glued output in its cell unless it was glued with ``display=False``; the
+    chapters glue with ``display=True`` so that the executed notebook shows everything in
+    Jupyter.  Both places that extract glue data (the notebook reader and the inline
+    executor, which imports the function by name) get the wrapped function.
+    """
+    from myst_nb.core.execute import inline
+    from myst_nb.ext import glue as nb_glue
+
+    nb_glue.extract_glue_data_cell = _drop_glued_outputs(nb_glue.extract_glue_data_cell)
+    inline.extract_glue_data_cell = _drop_glued_outputs(inline.extract_glue_data_cell)
+
+
 def setup(app: Sphinx) -> dict:
+    _glued_outputs_shown_where_pasted()
     app.connect("builder-inited", _number_through_the_book, priority=900)
     # napoleon's handler has the default priority (500)
     app.connect("autodoc-process-docstring", _keep_data_docstring, priority=400)
