@@ -13,7 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = ["PAPER_STYLES", "BOOK_RC", "use_book_style", "style", "time_series",
-           "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome"]
+           "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome",
+           "STOP_KIND_WORDS", "stop_kind_words"]
 
 #: Font sizes of the book's figures.  A figure up to 11 in wide is shown in the book's column
 #: (about 690 px at a 1280 px window) at about 0.87 of its 100-dpi size, so 12 pt tick labels
@@ -113,6 +114,19 @@ def _get(result, name):
 
 def _extras(result):
     return result if isinstance(result, dict) else result.extras
+
+
+#: What a stop kind (``extras["stop_kind"]``) means, in words.  "rest" says that the static
+#: resistance could hold the chain in the configuration of the stopping time, not that the
+#: chain is still there: its rates are below the paper's threshold, and it sticks a moment
+#: later (``rest_time`` with ``until_rest``).
+STOP_KIND_WORDS = {"rest": "the bed can hold it there",
+                   "turning point": "a turning point, from which it swings back"}
+
+
+def stop_kind_words(kind) -> str:
+    """The words of :data:`STOP_KIND_WORDS` for ``kind`` (the kind itself if unknown)."""
+    return STOP_KIND_WORDS.get(kind, str(kind))
 
 
 def stop_outcome(result) -> str:

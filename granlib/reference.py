@@ -7,11 +7,19 @@ the double-pendulum section (q10 = 75 deg, q20 = 45 deg), and the frames of thei
 
 from __future__ import annotations
 
-#: Single pendulum, q0 = 30 deg: impact angular velocity (rad/s) -> printed stopping time (s).
-SINGLE_STOPPING_TIMES = {-3.0: 0.430259, -1.5: 0.474437, -0.1: 0.553072}
+#: Single pendulum, q0 = 30 deg: impact angular velocity (rad/s) -> the printed stopping time
+#: (s), as the paper prints it (the text of its ``Print`` output).
+SINGLE_PRINTED = {-3.0: "0.430259", -1.5: "0.474437", -0.1: "0.553072"}
 
-#: Double pendulum, q10 = 75 deg, q20 = 45 deg: q10' = q20' (rad/s) -> printed stopping time (s).
-DOUBLE_STOPPING_TIMES = {-5.0: 0.389631, -3.0: 0.457272, -1.0: 0.53981}
+#: Double pendulum, q10 = 75 deg, q20 = 45 deg: q10' = q20' (rad/s) -> the printed stopping time
+#: (s), as printed: Mathematica drops the trailing zero of 0.539810, so the paper has 0.53981.
+DOUBLE_PRINTED = {-5.0: "0.389631", -3.0: "0.457272", -1.0: "0.53981"}
+
+#: The printed stopping times as numbers (s), for comparisons: ``SINGLE_PRINTED`` read as floats.
+SINGLE_STOPPING_TIMES = {rate: float(text) for rate, text in SINGLE_PRINTED.items()}
+
+#: The printed stopping times as numbers (s), for comparisons: ``DOUBLE_PRINTED`` read as floats.
+DOUBLE_STOPPING_TIMES = {rate: float(text) for rate, text in DOUBLE_PRINTED.items()}
 
 #: Number of significant digits the paper prints (Mathematica's default of six).
 PRINTED_DIGITS = 6
@@ -20,3 +28,26 @@ PRINTED_DIGITS = 6
 SINGLE_FRAMES = {"q_deg": (-30.0, 33.0), "dq": (-3.8, 0.2)}
 DOUBLE_FRAMES = {"q1_deg": (-44.0, 80.0), "q2_deg": (40.0, 72.0), "dq1": (-9.0, 0.4),
                  "dq2": (-5.5, 7.0)}
+
+
+def printed(model: str, rate: float) -> str | None:
+    """The paper's printed stopping time of one of its cases, as the paper prints it.
+
+    Parameters
+    ----------
+    model : {"single", "double"}
+        The single pendulum (q0 = 30 deg) or the double pendulum (q10 = 75, q20 = 45 deg).
+    rate : float
+        The impact angular velocity (rad/s): q0' of the single pendulum, q10' = q20' of the
+        double pendulum.
+
+    Returns
+    -------
+    str or None
+        The text the paper prints (``"0.53981"``, not ``"0.539810"``), or None for a case the
+        paper did not run.
+    """
+    table = {"single": SINGLE_PRINTED, "double": DOUBLE_PRINTED}.get(model)
+    if table is None:
+        raise ValueError(f"model must be 'single' or 'double' (got {model!r})")
+    return table.get(float(rate))

@@ -1,0 +1,214 @@
+"""Sentences the chapters compose from their results.
+
+A chapter that is re-run with other parameters must still say what its numbers say, so every
+sentence that depends on a result is written here, as a function of that result, and tested
+over many parameter sets (``tests/test_prose.py``), not only the paper's.  Each function takes
+plain numbers (no plotting, no notebook state) and returns Markdown.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+__all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "printed_digits",
+           "one_sided_change"]
+
+
+@dataclass(frozen=True)
+class StoppedCase:
+    """One impact of a speed comparison.
+
+    Attributes
+    ----------
+    rate : float
+        Impact angular velocity (rad/s), negative: the more negative, the faster the impact.
+    stopping_time : float or None
+        The paper's stopping time (s), None if the run ended otherwise.
+    plunging : float
+        Time spent plunging, V_Ez > 0 (s).
+    withdrawing : float
+        Time spent withdrawing, V_Ez < 0 (s); 0 when the rod was held while still plunging.
+    """
+
+    rate: float
+    stopping_time: float | None
+    plunging: float = 0.0
+    withdrawing: float = 0.0
+
+
+def _fastest_first(cases: Sequence[StoppedCase]) -> list[StoppedCase]:
+    return sorted(cases, key=lambda c: c.rate)
+
+
+def _times(values, digits=6) -> str:
+    return ", ".join(f"{t:.{digits}f}" for t in values)
+
+
+def speed_trend(cases: Sequence[StoppedCase]) -> str:
+    """Does a faster impact stop sooner, for these cases?  One paragraph.
+
+    "Yes" only if the stopping times grow strictly from the fastest stopped impact to the
+    slowest; "no, the opposite" if they fall strictly; otherwise the order is mixed.  Cases
+    without a stopping time are named and left out.
+    """
+    ordered = _fastest_first(cases)
+    done = [c for c in ordered if c.stopping_time is not None]
+    times = [c.stopping_time for c in done]
+    rates = ", ".join(f"{c.rate:g}" for c in done)
+    if len(done) < 2:
+        text = ("Fewer than two cases reached the stopping time here, so the question has no "
+                "answer for these parameters.")
+    elif all(a < b for a, b in zip(times, times[1:])):
+        text = (f"Yes, for these cases: from the fastest to the slowest impact that stopped "
+                f"({rates} rad/s), the stopping times grow: {' < '.join(f'{t:.6f}' for t in times)}"
+                " s.")
+    elif all(a > b for a, b in zip(times, times[1:])):
+        text = (f"No, the opposite, for these cases: from the fastest to the slowest impact "
+                f"that stopped ({rates} rad/s), the stopping times fall: "
+                f"{' > '.join(f'{t:.6f}' for t in times)} s; a faster impact stops later.")
+    else:
+        text = (f"Not for these cases: ordered from the fastest to the slowest impact that "
+                f"stopped ({rates} rad/s), the stopping times are {_times(times)} s, which "
+                "neither grow nor fall throughout.")
+    skipped = [f"{c.rate:g} rad/s" for c in ordered if c.stopping_time is None]
+    if skipped:
+        text += " Left out, because they did not stop: " + ", ".join(skipped) + "."
+    return text
+
+
+def _signed_ms(x: float) -> str:
+    return f"{1e3 * x:+.1f} ms"
+
+
+def phase_split(cases: Sequence[StoppedCase]) -> str:
+    """Where the difference between the fastest and the slowest stopped impact comes from.
+
+    The difference of their stopping times is, exactly, the difference of their plunging
+    times plus that of their withdrawing times; the paragraph gives both terms with their
+    signs and names the one that decides, and says when an impact had no withdrawing phase
+    (held while still plunging).  Empty when fewer than two cases stopped.
+    """
+    done = [c for c in _fastest_first(cases) if c.stopping_time is not None]
+    if len(done) < 2:
+        return ""
+    fast, slow = done[0], done[-1]
+    d_total = slow.stopping_time - fast.stopping_time
+    d_plunge = slow.plunging - fast.plunging
+    d_withdraw = slow.withdrawing - fast.withdrawing
+
+    def phases(c):
+        w = ("no withdrawing phase (the bed held it while it was still plunging)"
+             if c.withdrawing == 0.0 else f"withdrawing {c.withdrawing:.4f} s")
+        return f"plunging {c.plunging:.4f} s, {w}"
+
+    text = (f"The split shows where the difference comes from. The fastest of these impacts "
+            f"({fast.rate:g} rad/s) spends {phases(fast)}; the slowest ({slow.rate:g} rad/s) "
+            f"{phases(slow)}. From the fastest to the slowest the stopping time changes by "
+            f"{_signed_ms(d_total)}: {_signed_ms(d_plunge)} in the plunge and "
+            f"{_signed_ms(d_withdraw)} in the withdrawal.")
+    if d_plunge * d_withdraw < 0:
+        bigger = "plunge" if abs(d_plunge) > abs(d_withdraw) else "withdrawal"
+        text += (f" The two phases pull in opposite directions, and the {bigger} decides the "
+                 "order.")
+    elif d_plunge != 0.0 or d_withdraw != 0.0:
+        text += " Both phases change in the same direction."
+    return text
+
+
+def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int,
+                  left_bed_from: float | None = None) -> str:
+    """How the stopping time of one impact angle behaves over its sweep of impact rates.
+
+    Parameters
+    ----------
+    angle : float
+        The impact angle q0 (deg).
+    stops : sequence of (rate, stopping_time)
+        The rates (rad/s, negative) that reached the stopping time, with that time (s).
+    cases : int
+        The number of rates swept at this angle.
+    left_bed_from : float, optional
+        The slowest impact speed (rad/s, positive) of the sweep at which the rod left the bed.
+    """
+    pts = sorted(stops)  # fastest first
+    text = f"**q0 = {angle:g}°** ({len(pts)} of {cases} rates stop in the bed): "
+    times = [t for _, t in pts]
+    if len(pts) < 2:
+        text += "too few stops to speak of a trend"
+    elif all(a < b for a, b in zip(times, times[1:])):
+        text += "the stopping time falls steadily as the impact gets faster, the paper's order"
+    else:
+        i_min = min(range(len(times)), key=times.__getitem__)
+        rate_min, t_min = pts[i_min]
+        if i_min == 0:
+            text += ("the fastest impact stops soonest, but the order is broken between slower "
+                     "impacts")
+        else:
+            later = all(a > b for a, b in zip(times[:i_min + 1], times[1:i_min + 1]))
+            clean = all(a < b for a, b in zip(times[i_min:], times[i_min + 1:]))
+            text += (f"the stopping time is shortest at {-rate_min:.2f} rad/s "
+                     f"({t_min:.4f} s); impacts faster than that stop **later**"
+                     + ("" if later and clean else
+                        " (and the order is not clean on either side of that speed)"))
+    if left_bed_from is not None:
+        text += f"; from {left_bed_from:.2f} rad/s up the rod swings through the bed and leaves it"
+    return text + "."
+
+
+def printed_digits(rows: Sequence[tuple[float, str, float | None, float | None]],
+                   method: str, significant: int = 6) -> str:
+    """What the paper's printed digits are the digits of, case by case.
+
+    Parameters
+    ----------
+    rows : sequence of (rate, printed, fixed_step, exact)
+        The impact rate (rad/s), the paper's printed text, the paper's method as granlib runs
+        it (s) and the exact solution (s); None where a run has no stopping time.
+    method : str
+        How to name the paper's method in the sentence.
+    significant : int
+        The significant digits the paper prints (Mathematica's six; it drops trailing zeros,
+        so "0.53981" is 0.539810).
+
+    A printed value is "the model's" when the exact solution rounds to it; otherwise its last
+    digits carry the method's step error.  The sentence counts both.
+    """
+    compared = [r for r in rows if r[1] is not None and r[3] is not None]
+    if not compared:
+        return "None of these cases is one the paper printed, so there is nothing to compare with."
+
+    def rounds_to(value, r):
+        return value is not None and float(f"{value:.{significant}g}") == float(r[1])
+
+    by_method = [r for r in compared if rounds_to(r[2], r)]
+    model = [r for r in compared if rounds_to(r[3], r)]
+    n = len(compared)
+    worst = max(abs(r[3] - float(r[1])) for r in compared)
+    text = (f"Of the {n} printed value{'s' if n > 1 else ''}, {method} gives "
+            f"{len(by_method)} to every printed digit, and the exact solution rounds to "
+            f"{len(model)} of them (largest difference {1e6 * worst:.2f} µs).")
+    if len(model) == n:
+        text += " The printed digits are the model's: the method's error is below the last one."
+    elif not model:
+        text += (" None of the printed values is the model's to the last digit: those digits "
+                 "carry the method's step error.")
+    else:
+        names = ", ".join(f"{r[0]:g}" for r in model)
+        others = ", ".join(f"{r[0]:g}" for r in compared if r not in model)
+        text += (f" For {names} rad/s the printed digits are the model's (the method's error is "
+                 f"below the last digit); for {others} rad/s the last digits carry the method's "
+                 "step error.")
+    return text
+
+
+def one_sided_change(t_nominal: float, t_low: float | None, t_high: float | None) -> float:
+    """The largest change of a time from its nominal value when one input is moved one way
+    (down or up), in s: ``max(|t_low - t0|, |t_high - t0|)`` over the moves that have a time.
+
+    The whole span ``t_high - t_low`` is two such moves; a sentence about "a 20 % change" must
+    use this one.  NaN when neither move has a time.
+    """
+    moves = [abs(t - t_nominal) for t in (t_low, t_high) if t is not None]
+    return max(moves) if moves else math.nan

@@ -1,0 +1,147 @@
+"""granlib.prose: every generated sentence says what its numbers say, over many parameter sets.
+
+The cases are drawn by hypothesis (any order, any durations, stops missing), and real runs of
+the single pendulum at angles and speeds far from the paper's (the re-run that once printed
+"not by enough to make up the difference" under a "no" verdict: q0 = 60°, rates -50, -20,
+-8 rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from granlib.prose import (
+    StoppedCase,
+    angle_summary,
+    one_sided_change,
+    phase_split,
+    printed_digits,
+    speed_trend,
+)
+
+durations = st.floats(0.0, 2.0, allow_nan=False)
+rates = st.floats(-60.0, -0.01, allow_nan=False).map(lambda x: round(x, 2))
+
+
+@st.composite
+def case_sets(draw):
+    rs = draw(st.lists(rates, min_size=1, max_size=6, unique=True))
+    out = []
+    for r in rs:
+        p, w = draw(durations), draw(st.one_of(st.just(0.0), durations))
+        stopped = draw(st.booleans()) or len(rs) < 3
+        out.append(StoppedCase(r, p + w if stopped else None, p, w))
+    return out
+
+
+def _stopped(cases):
+    return sorted((c for c in cases if c.stopping_time is not None), key=lambda c: c.rate)
+
+
+@given(case_sets())
+def test_speed_trend_verdict_follows_the_times(cases):
+    text = speed_trend(cases)
+    done = _stopped(cases)
+    times = [c.stopping_time for c in done]
+    # the verdict is decided on the printed values, so compare at the printed precision
+    shown = [float(f"{t:.6f}") for t in times]
+    if len(done) < 2:
+        assert text.startswith("Fewer than two")
+    elif all(a < b for a, b in zip(shown, shown[1:])):
+        assert text.startswith("Yes")
+    elif all(a > b for a, b in zip(shown, shown[1:])):
+        assert text.startswith("No, the opposite")
+    elif text.startswith("Not for these cases"):
+        assert not all(a < b for a, b in zip(times, times[1:]))
+    for c in cases:
+        if c.stopping_time is None:
+            assert f"{c.rate:g} rad/s" in text.split("Left out")[1]
+
+
+@given(case_sets())
+def test_phase_split_terms_add_up_and_name_the_decider(cases):
+    text = phase_split(cases)
+    done = _stopped(cases)
+    if len(done) < 2:
+        assert text == ""
+        return
+    fast, slow = done[0], done[-1]
+    total, plunge, withdraw = (float(x) for x in re.findall(
+        r"changes by ([-+][\d.]+) ms: ([-+][\d.]+) ms in the plunge and ([-+][\d.]+) ms", text)[0])
+    assert total == pytest.approx(plunge + withdraw, abs=0.15)  # three roundings to 0.1 ms
+    assert total == pytest.approx(1e3 * (slow.stopping_time - fast.stopping_time), abs=0.051)
+    d_p, d_w = slow.plunging - fast.plunging, slow.withdrawing - fast.withdrawing
+    if d_p * d_w < 0:
+        decider = "plunge" if abs(d_p) > abs(d_w) else "withdrawal"
+        assert f"the {decider} decides the order" in text
+    else:
+        assert "opposite directions" not in text
+    held = sum(c.withdrawing == 0.0 for c in (fast, slow))
+    assert text.count("no withdrawing phase") == held
+
+
+@st.composite
+def sweeps(draw):
+    rs = sorted(draw(st.lists(rates, min_size=0, max_size=12, unique=True)))
+    return [(r, draw(st.floats(0.01, 2.0))) for r in rs]
+
+
+@given(sweeps())
+def test_angle_summary_claims_the_order_it_sees(stops):
+    text = angle_summary(45.0, stops, len(stops) + 3)
+    times = [t for _, t in sorted(stops)]
+    if len(times) < 2:
+        assert "too few stops" in text
+    elif all(a < b for a, b in zip(times, times[1:])):
+        assert "falls steadily" in text and "later" not in text
+    else:
+        assert "falls steadily" not in text
+        i = min(range(len(times)), key=times.__getitem__)
+        if i > 0:
+            assert f"{-sorted(stops)[i][0]:.2f} rad/s" in text
+
+
+def test_printed_digits_names_the_cases_the_model_rounds_to():
+    rows = [(-3.0, "0.430259", 0.4302586, 0.4302617), (-1.5, "0.474437", 0.4744372, 0.4744370),
+            (-0.1, "0.553072", 0.5530719, 0.5530723)]
+    text = printed_digits(rows, "Euler")
+    assert "Euler gives 3 to every printed digit" in text
+    assert "rounds to 2 of them" in text
+    assert "For -1.5, -0.1 rad/s the printed digits are the model's" in text
+    assert "for -3 rad/s the last digits carry" in text
+    # "0.53981" is six significant digits with the trailing zero dropped: 0.539810, which Heun
+    # gives and the exact 0.539805 does not
+    text = printed_digits([(-1.0, "0.53981", 0.5398100004, 0.539805)], "Heun")
+    assert "Heun gives 1 to every printed digit" in text and "rounds to 0 of them" in text
+    assert "nothing to compare" in printed_digits([(-2.0, None, 0.5, 0.5)], "Euler")
+
+
+def test_one_sided_change_is_the_larger_single_move():
+    assert one_sided_change(1.0, 0.978, 1.023) == pytest.approx(0.023)
+    assert one_sided_change(1.0, None, 1.01) == pytest.approx(0.01)
+    assert math.isnan(one_sided_change(1.0, None, None))
+
+
+@pytest.mark.parametrize("q0, rates_", [(30.0, (-3.0, -1.5, -0.1)), (60.0, (-50.0, -20.0, -8.0)),
+                                        (45.0, (-5.0, -3.0, -1.0)), (20.0, (-1.0, -0.5, -0.05)),
+                                        (70.0, (-6.0, -2.0))])
+def test_sentences_follow_real_runs(q0, rates_):
+    from granlib.single import simulate_single
+
+    cases = []
+    for v in rates_:
+        r = simulate_single(q0, v)
+        split = {name: sum(ph.end - ph.start for ph in r.phases if ph.regime == name)
+                 for name in ("plunging", "withdrawing")}
+        cases.append(StoppedCase(v, r.stopping_time, split["plunging"], split["withdrawing"]))
+    trend, why = speed_trend(cases), phase_split(cases)
+    done = _stopped(cases)
+    times = [c.stopping_time for c in done]
+    if len(done) >= 2 and not all(a < b for a, b in zip(times, times[1:])):
+        assert not trend.startswith("Yes")
+        assert "make up the difference" not in why
