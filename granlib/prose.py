@@ -12,8 +12,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "printed_digits",
-           "one_sided_change"]
+__all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_overview",
+           "printed_digits", "one_sided_change"]
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ def phase_split(cases: Sequence[StoppedCase]) -> str:
 
 
 def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int,
-                  left_bed_from: float | None = None) -> str:
+                  left_bed_from: float | None = None, extras: Sequence[str] = ()) -> str:
     """How the stopping time of one impact angle behaves over its sweep of impact rates.
 
     Parameters
@@ -131,6 +131,8 @@ def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int
         The number of rates swept at this angle.
     left_bed_from : float, optional
         The slowest impact speed (rad/s, positive) of the sweep at which the rod left the bed.
+    extras : sequence of str
+        Further clauses about this angle, appended in order.
     """
     pts = sorted(stops)  # fastest first
     text = f"**q0 = {angle:g}°** ({len(pts)} of {cases} rates stop in the bed): "
@@ -153,8 +155,44 @@ def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int
                      + ("" if later and clean else
                         " (and the order is not clean on either side of that speed)"))
     if left_bed_from is not None:
-        text += f"; from {left_bed_from:.2f} rad/s up the rod swings through the bed and leaves it"
+        text += (f"; from {left_bed_from:.2f} rad/s up (the first such rate of the grid) the rod "
+                 "swings through the bed and leaves it")
+    for clause in extras:
+        text += "; " + clause
     return text + "."
+
+
+def _angles(values) -> str:
+    names = [f"{a:g}°" for a in values]
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def sweep_overview(trends: dict) -> str:
+    """What a sweep of impact angles says about the paper's ordering, in one paragraph.
+
+    Parameters
+    ----------
+    trends : dict
+        impact angle (deg) -> ``"order"`` (the stopping time falls steadily as the impact gets
+        faster, over every rate that stops), ``"reversed"`` (it does not: somewhere a faster
+        impact stops later), or None (fewer than two stops).
+    """
+    kept = [a for a, t in sorted(trends.items()) if t == "order"]
+    broken = [a for a, t in sorted(trends.items()) if t == "reversed"]
+    unknown = [a for a, t in sorted(trends.items()) if t is None]
+    parts = []
+    if kept:
+        parts.append(f"At {_angles(kept)} the paper's ordering holds over every rate that stops "
+                     "in the bed, not only at the paper's three points")
+    if broken:
+        parts.append(f"at {_angles(broken)} it does not: there a faster impact can stop later "
+                     "(the list above gives the speed of the shortest stop)")
+    if unknown:
+        parts.append(f"at {_angles(unknown)} too few rates stop to say")
+    if not parts:
+        return "The sweep has no impact angle to speak of."
+    text = "; ".join(parts) + "."
+    return text[0].upper() + text[1:]
 
 
 def printed_digits(rows: Sequence[tuple[float, str, float | None, float | None]],

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from granlib.prose import (
     StoppedCase,
     angle_summary,
+    sweep_overview,
     one_sided_change,
     phase_split,
     printed_digits,
@@ -145,3 +146,17 @@ def test_sentences_follow_real_runs(q0, rates_):
     if len(done) >= 2 and not all(a < b for a, b in zip(times, times[1:])):
         assert not trend.startswith("Yes")
         assert "make up the difference" not in why
+
+
+@given(st.dictionaries(st.sampled_from([10.0, 20.0, 30.0, 45.0, 60.0, 70.0]),
+                       st.sampled_from(["order", "reversed", None]), max_size=6))
+def test_sweep_overview_names_each_angle_once_under_its_trend(trends):
+    text = sweep_overview(trends)
+    for angle, trend in trends.items():
+        assert text.count(f"{angle:g}°") == 1
+    if not trends:
+        assert "no impact angle" in text
+    held = [a for a, t in trends.items() if t == "order"]
+    if held:
+        clause = text.split(";")[0]
+        assert all(f"{a:g}°" in clause for a in held) and "holds" in clause
