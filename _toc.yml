@@ -25,6 +25,7 @@ parts:
   - caption: Using the book
     chapters:
       - file: book/rerun
+      - file: book/glossary
       - file: book/references
   - caption: Reference
     chapters:

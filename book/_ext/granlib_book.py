@@ -228,8 +228,51 @@ def _glued_outputs_shown_where_pasted() -> None:
     inline.extract_glue_data_cell = _drop_glued_outputs(inline.extract_glue_data_cell)
 
 
+def _table(headers, rows, widths) -> nodes.table:
+    """A docutils table of text cells."""
+    table = nodes.table()
+    group = nodes.tgroup(cols=len(headers))
+    table += group
+    for width in widths:
+        group += nodes.colspec(colwidth=width)
+    head = nodes.thead()
+    group += head
+    body = nodes.tbody()
+    group += body
+    for target, cells in ((head, [headers]), (body, rows)):
+        for cells_ in cells:
+            row = nodes.row()
+            for text in cells_:
+                entry = nodes.entry()
+                entry += nodes.paragraph(text=str(text))
+                row += entry
+            target += row
+    return table
+
+
+class RunStatuses(SphinxDirective):
+    """The statuses of a run and their messages, read from granlib (one source): the
+    paper's stop (``granlib.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the end
+    of a run followed to rest (``REST_MESSAGES``)."""
+
+    option_spec = {"table": lambda text: text.strip()}
+
+    def run(self):
+        from granlib import integrators
+
+        which = self.options.get("table", "stop")
+        messages = {"stop": integrators.STATUS_MESSAGES,
+                    "rest": integrators.REST_MESSAGES}.get(which)
+        if messages is None:
+            raise self.error(f"run-statuses: :table: must be stop or rest (got {which!r})")
+        self.env.note_dependency(integrators.__file__)
+        return [_table(["status", "message"],
+                       [[str(k), v] for k, v in sorted(messages.items())], [1, 9])]
+
+
 def setup(app: Sphinx) -> dict:
     _glued_outputs_shown_where_pasted()
+    app.add_directive("run-statuses", RunStatuses)
     app.connect("builder-inited", _number_through_the_book, priority=900)
     # napoleon's handler has the default priority (500)
     app.connect("autodoc-process-docstring", _keep_data_docstring, priority=400)
