@@ -14,7 +14,7 @@ import numpy as np
 
 __all__ = ["PAPER_STYLES", "BOOK_RC", "use_book_style", "style", "time_series",
            "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome",
-           "STOP_KIND_WORDS", "stop_kind_words", "COEFFICIENT_LABELS"]
+           "STOP_KIND_WORDS", "stop_kind_words", "COEFFICIENT_LABELS", "write_data", "data_link"]
 
 #: Font sizes of the book's figures.  A figure up to 11 in wide is shown in the book's column
 #: (about 690 px at a 1280 px window) at about 0.87 of its 100-dpi size, so 12 pt tick labels
@@ -133,6 +133,42 @@ COEFFICIENT_LABELS = {"beta": r"$\beta$", "eta_h": r"$\eta_h$",
                       "eta_v_withdraw": r"$\eta_v$, withdrawing",
                       "lambda_withdraw": r"$\lambda$, withdrawing",
                       "rho": r"$\rho$"}
+
+
+def write_data(name: str, header, rows, folder="_data") -> str:
+    """Write the data behind a figure or a table as a CSV file; return its path.
+
+    ``folder`` is relative to the running notebook (``notebooks/_data/`` in the book), which
+    the page links with :func:`data_link`.  A cell that is ``None`` is written empty; floats
+    keep every digit (``repr``), so the file holds the values the page was drawn from.
+    """
+    import csv
+    import os
+    from pathlib import Path
+
+    if not name.endswith(".csv") or "/" in name or name.startswith("."):
+        raise ValueError(f"name must be a plain file name ending in .csv (got {name!r})")
+    path = Path(folder) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v
+                             for v in row])
+    os.replace(tmp, path)
+    return str(path)
+
+
+def data_link(path: str, what: str) -> str:
+    """A line of Markdown (MyST) that offers ``path`` for download and says how to load it."""
+    from pathlib import Path
+
+    name = Path(path).name
+    return (f"The data {what}: {{download}}`{name} <{path}>` (CSV with a header row; load it "
+            f"with `numpy.genfromtxt(\"{name}\", delimiter=\",\", names=True, dtype=None, "
+            f"encoding=\"utf-8\")` or any CSV reader).")
 
 
 def stop_kind_words(kind) -> str:
