@@ -83,9 +83,12 @@ unit: $(STAMP)
 NB_ENV := env -u MPLBACKEND PATH="$(CURDIR)/$(VENV)/bin:$$PATH" \
 	JUPYTER_PATH="$(CURDIR)/$(VENV)/share/jupyter"
 
-# The book: every page rebuilt and every notebook re-executed (--all: Sphinx would otherwise
-# skip unchanged pages and keep results computed with an older granlib), warnings are errors.
+# The book: every notebook re-executed, two at a time (book/execute.py, into the execution
+# cache the build reads), then every page rebuilt (--all: Sphinx would otherwise skip
+# unchanged pages and keep results computed with an older granlib); warnings are errors.
+BOOK_JOBS ?= 2
 book: $(STAMP)
+	$(NB_ENV) $(PY) book/execute.py _build/.jupyter_cache --jobs $(BOOK_JOBS)
 	$(NB_ENV) $(VENV)/bin/jupyter-book build . --all -W -n --keep-going
 	@echo "The book is built: open $(CURDIR)/_build/html/index.html"
 

@@ -23,9 +23,12 @@ exclude_patterns:
   - README.md
 
 execute:
-  # Always re-execute: the cache is keyed on the notebooks' code only, so a cached notebook
-  # would hide a change in granlib.
-  execute_notebooks: force
+  # `make book` executes every notebook afresh, two at a time, into this cache before the
+  # build (book/execute.py empties it first: it is keyed on the notebooks' code only, so a
+  # kept entry would hide a change in granlib); the build then reads the executed notebooks
+  # from it.  A notebook missing from the cache is executed by the build itself.
+  execute_notebooks: cache
+  cache: _build/.jupyter_cache
   timeout: 600
   allow_errors: false
   run_in_temp: false

@@ -1,0 +1,119 @@
+"""Execute the book's notebooks two at a time, into the execution cache the build reads.
+
+``make book`` runs this before ``jupyter-book build``: myst-nb executes the notebooks one after
+the other while it reads them, which leaves one of the machine's two cores idle most of the
+time.  Here every notebook of ``_toc.yml`` is executed afresh (the cache is emptied first: it is
+keyed on the notebooks' code only, so a kept entry would hide a change of granlib) on a pool of
+processes, each kernel in its notebook's folder, and the executed notebooks are stored in the
+jupyter-cache folder that the build, with ``execute_notebooks: cache``, reads; it then finds
+every notebook executed and executes none.  A notebook that fails is reported with its error,
+and the exit code is 1 (the build is not started).
+
+Usage: ``python book/execute.py CACHE_DIR [--jobs N] [--timeout S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The notebooks that take longest, longest first (measured by a build of December 2026): the
+#: pool starts them first so that it does not end waiting on one of them.
+SLOW_FIRST = ("uncertainty", "chains", "convergence", "interpretations", "animation")
+
+
+def toc_notebooks(toc: Path = ROOT / "_toc.yml") -> list[Path]:
+    """The ``.ipynb`` files that ``_toc.yml`` lists, in its order."""
+    found = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            file = node.get("file") or node.get("root")
+            if isinstance(file, str):
+                path = ROOT / (file if file.endswith(".ipynb") else file + ".ipynb")
+                if path.exists():
+                    found.append(path)
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(yaml.safe_load(toc.read_text(encoding="utf-8")))
+    return found
+
+
+def slow_first(notebooks: list[Path]) -> list[Path]:
+    """``notebooks`` with those of :data:`SLOW_FIRST` first, in that order, then the rest."""
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    return sorted(notebooks, key=lambda p: rank.get(p.stem, len(rank)))
+
+
+def _execute(path: str, timeout: int):
+    """Execute one notebook with its kernel in the notebook's folder.
+
+    Returns ``(path, executed notebook or None, error or None, seconds)``.
+    """
+    import nbformat
+    from jupyter_cache.executors.utils import single_nb_execution
+
+    nb = nbformat.read(path, as_version=4)
+    start = time.perf_counter()
+    result = single_nb_execution(nb, cwd=str(Path(path).parent), timeout=timeout,
+                                 allow_errors=False)
+    seconds = time.perf_counter() - start
+    if result.err is not None:
+        return path, None, result.exc_string or repr(result.err), seconds
+    return path, nbformat.writes(nb), None, seconds
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("cache", type=Path, help="the jupyter-cache folder the build reads")
+    parser.add_argument("--jobs", type=int, default=2, help="notebooks at once [2]")
+    parser.add_argument("--timeout", type=int, default=600, help="seconds per cell [600]")
+    args = parser.parse_args(argv)
+
+    import nbformat
+    from jupyter_cache import get_cache
+    from jupyter_cache.base import CacheBundleIn
+
+    if args.cache.exists():
+        shutil.rmtree(args.cache)
+    cache = get_cache(args.cache)
+    notebooks = slow_first(toc_notebooks())
+    start = time.perf_counter()
+    failed = 0
+    # spawn: each worker a fresh interpreter (the kernels are processes of their own anyway)
+    with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
+        for path, text, error, seconds in pool.imap_unordered(
+                _execute_star, [(str(p), args.timeout) for p in notebooks]):
+            name = Path(path).relative_to(ROOT)
+            if error is not None:
+                failed += 1
+                print(f"{name}: failed after {seconds:.1f} s\n{error}", flush=True)
+                continue
+            # stored by this process only: one writer of the cache's database
+            cache.cache_notebook_bundle(CacheBundleIn(nbformat.reads(text, as_version=4),
+                                                      path), check_validity=False,
+                                        overwrite=True)
+            print(f"{name}: executed in {seconds:.1f} s", flush=True)
+    print(f"{len(notebooks) - failed} of {len(notebooks)} notebooks executed in "
+          f"{time.perf_counter() - start:.0f} s, {args.jobs} at a time", flush=True)
+    return 1 if failed else 0
+
+
+def _execute_star(args):
+    return _execute(*args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
