@@ -1,15 +1,20 @@
 /* The book's "Explore" chapter (notebooks/explore.ipynb): interactive figures, offline.
  *
  * Reads the data the build computed with granlib (one JSON block, #granlib-explore-data) and
- * the single pendulum's equations generated from granlib's sympy derivation
- * (window.GranlibSingleModel, written by granlib.explore.single_model_js), and draws with the
- * plotly bundle served from the book's own _static folder.
+ * the models' equations generated from granlib's sympy derivations (window.GranlibSingleModel
+ * and window.GranlibDoubleModel, written by granlib.explore.single_model_js and
+ * double_model_js), and draws with the plotly bundle served from the book's own _static folder.
  *
  * Single pendulum: any impact case is simulated here -- the generated right-hand side, Eq. (5)
  * with the resistance of Eq. (1)-(4), integrated with classical RK4 at a fixed step in each of
  * the paper's two phases, the end of each phase located by re-stepping from the last step
- * (regula falsi on the step size).  Double pendulum: the cases of the build's grid only
- * (granlib's exact event-driven solution); its sliders move from grid point to grid point.
+ * (regula falsi on the step size).  Double pendulum: any impact case too, at any impact
+ * angles and rates of the sliders' range -- granlib.events.run_regimes' event-driven regimes
+ * (free, sliding, stick; the MLCP at each switch), each regime's right-hand side integrated
+ * here with RK4 at a fixed step and each end located by re-stepping.  On a point of the
+ * build's grid, granlib's exact solution (computed by the build) is drawn under the page's
+ * curves and its stopping time shown beside the page's; the map shows the build's grid, and a
+ * click on one of its cells loads that case.
  */
 (function () {
   "use strict";
@@ -501,6 +506,15 @@
     return e;
   }
 
+  /** "; difference 2.2e-12 s." as nodes, the number in one piece (never "2.2e-" on one line
+   * and "12" on the next); `none` when there is no difference to show. */
+  function difference(diff, none) {
+    if (diff === null) return none ? [document.createTextNode(none)] : [];
+    return [document.createTextNode("; difference "),
+            el("span", {class: "explore-number", text: diff.toExponential(1) + " s"}),
+            document.createTextNode(".")];
+  }
+
   function fmt(x, digits) { return x === null || x === undefined ? "—" : x.toFixed(digits); }
   function num(x) { return (+x.toFixed(6)).toString().replace("-", "−"); }
 
@@ -511,23 +525,41 @@
       xaxis: {title: {text: xTitle}, zeroline: false},
       yaxis: {title: {text: yTitle}, zeroline: false},
       showlegend: true,
-      legend: {x: 1, xanchor: "right", y: 1, yanchor: "top", bgcolor: "rgba(255,255,255,0.7)",
-               font: {size: 11}},
+      // above the plot area, at its right (the title is at its left): never over a curve
+      legend: {orientation: "h", x: 1, xanchor: "right", y: 1, yanchor: "bottom",
+               bgcolor: "rgba(255,255,255,0)", font: {size: 11}},
       font: {size: 12}, paper_bgcolor: "white", plot_bgcolor: "white",
     }, extra || {});
   }
 
-  /** A labelled slider with a number box beside it, both moving together. */
+  /** A value with its unit, as the page writes it: −3 rad/s, 30°. */
+  function withUnit(text, unit) { return unit === "°" ? text + unit : text + " " + unit; }
+
+  /** A labelled slider with a number box beside it, both moving together.  A typed value the
+   * slider cannot take is never changed silently: a message under the row (a live region, so
+   * a screen reader reads it too) names the parameter, its allowed range and what the page
+   * did -- kept the last value (not a number), moved it to the nearest end of the range (out
+   * of it) or to the slider's step. */
   function control(id, label, min, max, step, value, unit, show, parse) {
     show = show || (v => String(+(+v).toFixed(6)));
     parse = parse || (v => +v);
     const range = el("input", {type: "range", id: id, min: min, max: max, step: step,
                                value: value, "aria-label": label});
     const box = el("input", {type: "text", inputmode: "decimal", id: id + "-value",
-                             value: show(value), "aria-label": label + " (value)"});
+                             value: show(value), "aria-label": label + " (value)",
+                             "aria-describedby": id + "-message"});
+    const message = el("p", {class: "explore-message", id: id + "-message", role: "status",
+                             "aria-live": "polite"});
     const row = el("div", {class: "explore-control"}, [
-      el("label", {for: id, text: label}), range, box, el("span", {class: "unit", text: unit})]);
+      el("label", {for: id, text: label}), range, box, el("span", {class: "unit", text: unit}),
+      message]);
     const listeners = [];
+    const shown = v => withUnit(show(v).replace("-", "−"), unit);
+    function say(text, invalid) {
+      message.textContent = text;
+      message.dataset.kind = text ? (invalid ? "error" : "note") : "";
+      if (invalid) box.setAttribute("aria-invalid", "true"); else box.removeAttribute("aria-invalid");
+    }
     function set(v, fromBox) {
       v = Math.min(Math.max(+v, +range.min), +range.max);
       if (!Number.isFinite(v)) return;
@@ -535,14 +567,35 @@
       if (!fromBox) box.value = show(range.value);
       listeners.forEach(f => f(+range.value));
     }
-    range.addEventListener("input", () => set(range.value, false));
+    range.addEventListener("input", () => { say(""); set(range.value, false); });
     box.addEventListener("change", () => {
-      const v = parse(box.value.replace("−", "-"));
-      if (box.value.trim() !== "" && Number.isFinite(v)) set(v, true);
+      const typed = box.value.trim();
+      // a minus sign as the page writes it (−), a decimal comma
+      const text = typed.replace(/[\u2212\u2013]/g, "-").replace(/^([^.,]*),([^.,]*)$/, "$1.$2");
+      const v = text === "" ? NaN : parse(text);
+      const lo = +range.min, hi = +range.max;
+      const allowed = `${label} takes values from ${show(lo).replace("-", "−")} to ${shown(hi)}`;
+      const before = shown(range.value);
+      if (!Number.isFinite(v)) {
+        say((typed === "" ? "No value typed" : `“${typed}” is not a number`) +
+            `: ${allowed}. Kept ${before}.`, true);
+      } else if (v < lo || v > hi) {
+        set(v, true);
+        say(`${withUnit(show(v).replace("-", "−"), unit)} is outside the allowed range: ` +
+            `${allowed}. Set to ${shown(range.value)}, the nearest allowed value.`, true);
+      } else {
+        set(v, true);
+        say(show(range.value) === show(v) ? ""
+          : `${withUnit(show(v).replace("-", "−"), unit)} lies between two steps of the ` +
+            `slider (${label} moves in steps of ${shown(+range.step)}): set to ` +
+            `${shown(range.value)}.`, false);
+      }
       box.value = show(range.value);
     });
-    return {row: row, range: range, box: box, onChange: f => listeners.push(f),
-            set: v => set(v, false), refresh: () => { box.value = show(range.value); },
+    return {row: row, range: range, box: box, message: message, onChange: f => listeners.push(f),
+            // set by the page (a click on the map, a new case's time span): any message about
+            // an earlier typed value is stale
+            set: v => { say(""); set(v, false); }, refresh: () => { box.value = show(range.value); },
             get value() { return +range.value; }};
   }
 
@@ -674,8 +727,7 @@
           `On the build's grid: granlib's exact solution gives `),
           el("span", {id: "single-t-stop-granlib", text: exact === null ? "none"
                       : exact.toFixed(9) + " s"}),
-          document.createTextNode(` (${STOP_WORDS[exactStop]})` + (diff === null ? ""
-            : `; difference ${diff.toExponential(1)} s.`))]));
+          document.createTextNode(` (${STOP_WORDS[exactStop]})`), ...difference(diff, "")]));
       } else {
         lines.push(el("p", {id: "single-grid-line"}, [document.createTextNode(
           `Between the build's grid points; the nearest, q₀ = ${num(grid.q0[i])}°, ` +
@@ -831,8 +883,7 @@
           document.createTextNode("On the build's grid: granlib's exact solution gives "),
           el("span", {id: "double-t-stop-granlib", text: tg === null ? "none"
                       : tg.toFixed(9) + " s"}),
-          document.createTextNode(` (${STOP_WORDS[g.stop[i][j]]})` + (diff === null ? "."
-            : `; difference ${diff.toExponential(1)} s.`))]));
+          document.createTextNode(` (${STOP_WORDS[g.stop[i][j]]})`), ...difference(diff, ".")]));
         if (g.curve[i][j] !== null) {
           const curves = curvesOf(g.curve[i][j]);
           const end = g.phases[i][j][g.phases[i][j].length - 1][0];
