@@ -133,9 +133,10 @@ sphinx:
       "**": [navbar-logo.html, icon-links.html, search-button-field.html, sbt-sidebar-nav.html,
              granlib-indices.html]
     html_css_files: [granlib.css]
-    # the book's own script (book/_static/granlib-sidebars.js): the sidebar toggles a reader
-    # sees open and close the navigation (the themes bind only the hidden header copies)
-    html_js_files: [granlib-sidebars.js]
+    # the book's own script (book/_static/granlib.js): the sidebar toggles a reader sees open
+    # and close the navigation (the themes bind only the hidden header copies); a number in a
+    # table is never broken across lines
+    html_js_files: [granlib.js]
     intersphinx_mapping: {}
     # The book's own extension (book/_ext/granlib_book.py): the citation from CITATION.cff.
     # API reference (book/api/): a reference to a granlib object that does not resolve fails
