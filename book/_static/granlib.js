@@ -34,6 +34,8 @@
  * or dash goes into a span.granlib-number (white-space: nowrap, granlib.css); the table then
  * scrolls inside its own box (granlib.css) when its columns need more than the page's width.
  * Text holding TeX ($, \( ...) and typeset or code elements are left alone.
+ *
+ * 3. Search results without raw TeX (readableSearchSummaries, below).
  */
 (function () {
   "use strict";
@@ -126,9 +128,132 @@
     }
   }
 
+  // -- 3. search results without raw TeX ----------------------------------------------------
+
+  const GREEK = {alpha: "α", beta: "β", gamma: "γ", delta: "δ", epsilon: "ε", varepsilon: "ε",
+    zeta: "ζ", eta: "η", theta: "θ", vartheta: "ϑ", iota: "ι", kappa: "κ", lambda: "λ", mu: "μ",
+    nu: "ν", xi: "ξ", pi: "π", rho: "ρ", sigma: "σ", tau: "τ", upsilon: "υ", phi: "φ",
+    varphi: "φ", chi: "χ", psi: "ψ", omega: "ω", Gamma: "Γ", Delta: "Δ", Theta: "Θ",
+    Lambda: "Λ", Xi: "Ξ", Pi: "Π", Sigma: "Σ", Phi: "Φ", Psi: "Ψ", Omega: "Ω"};
+  const SYMBOLS = {times: "×", cdot: "·", le: "≤", leq: "≤", ge: "≥", geq: "≥", ne: "≠",
+    neq: "≠", approx: "≈", sim: "∼", in: "∈", pm: "±", mp: "∓", infty: "∞", partial: "∂",
+    nabla: "∇", ell: "ℓ", circ: "∘", dots: "…", ldots: "…", cdots: "⋯", to: "→",
+    rightarrow: "→", leftarrow: "←", Rightarrow: "⇒", uparrow: "↑", downarrow: "↓",
+    sum: "∑", prod: "∏", int: "∫", lvert: "|", rvert: "|", vert: "|", "|": "‖", lVert: "‖",
+    rVert: "‖", langle: "⟨", rangle: "⟩", quad: " ", qquad: " ", ",": " ", ";": " ", ":": " ",
+    " ": " ", "!": "", left: "", right: "", big: "", Big: "", displaystyle: "",
+    "{": "{", "}": "}", "%": "%", "&": "&", "_": "_", "#": "#", "$": "$"};
+  const ACCENTS = {dot: "\u0307", ddot: "\u0308", bar: "\u0304", hat: "\u0302", tilde: "\u0303",
+    vec: "\u20d7", overline: "\u0305"};
+  const FONTS = new Set(["mathbf", "mathrm", "mathit", "mathsf", "mathtt", "mathcal",
+    "boldsymbol", "bm", "text", "textrm", "textit", "textbf", "operatorname", "mbox"]);
+  const SUB = {"0": "₀", "1": "₁", "2": "₂", "3": "₃", "4": "₄", "5": "₅", "6": "₆", "7": "₇",
+    "8": "₈", "9": "₉", "+": "₊", "-": "₋", "−": "₋", "=": "₌", "(": "₍", ")": "₎", a: "ₐ",
+    e: "ₑ", h: "ₕ", i: "ᵢ", j: "ⱼ", k: "ₖ", l: "ₗ", m: "ₘ", n: "ₙ", o: "ₒ", p: "ₚ", r: "ᵣ",
+    s: "ₛ", t: "ₜ", u: "ᵤ", v: "ᵥ", x: "ₓ", "β": "ᵦ", "γ": "ᵧ", "ρ": "ᵨ", "φ": "ᵩ", "χ": "ᵪ"};
+  const SUP = {"0": "⁰", "1": "¹", "2": "²", "3": "³", "4": "⁴", "5": "⁵", "6": "⁶", "7": "⁷",
+    "8": "⁸", "9": "⁹", "+": "⁺", "-": "⁻", "−": "⁻", "=": "⁼", "(": "⁽", ")": "⁾", n: "ⁿ",
+    i: "ⁱ", T: "ᵀ", "∘": "°", "′": "′", "*": "*"};
+
+  const has = (map, key) => Object.prototype.hasOwnProperty.call(map, key);
+
+  /** TeX as plain text for a search result: `\dot q_0 \le 0` -> "q̇₀ ≤ 0",
+   * `h = 2\times10^{-5}` -> "h = 2×10⁻⁵", `V_{Ez}` -> "V_Ez" (no subscript letters for
+   * those); never a backslash, a brace or a dollar left. */
+  function texToText(tex) {
+    let i = 0;
+    const src = tex;
+    function group() {   // the next argument: {...} or one token
+      while (src[i] === " ") i++;
+      if (src[i] === "{") {
+        let depth = 0, j = i;
+        for (; j < src.length; j++) {
+          if (src[j] === "{") depth++;
+          else if (src[j] === "}" && --depth === 0) break;
+        }
+        const inner = src.slice(i + 1, j);
+        i = j + 1;
+        return texToText(inner);
+      }
+      if (src[i] === "\\") return token();
+      return src[i++] || "";
+    }
+    function script(map, mark) {
+      const body = group().trim();
+      const chars = Array.from(body);
+      if (chars.length && chars.every(c => has(map, c))) return chars.map(c => map[c]).join("");
+      return mark + body;
+    }
+    function token() {   // at a backslash
+      i++;
+      const m = /^[A-Za-z]+/.exec(src.slice(i));
+      const name = m ? m[0] : src[i];
+      i += name ? name.length : 0;
+      if (name === "(" || name === ")" || name === "[" || name === "]") return " ";
+      if (name === "\\") return "; ";
+      if (name === "begin" || name === "end") { group(); return " "; }
+      if (has(GREEK, name)) return GREEK[name];
+      if (has(SYMBOLS, name)) return SYMBOLS[name];
+      if (has(ACCENTS, name)) {
+        const body = group();
+        return body.length === 1 ? body + ACCENTS[name] : body;
+      }
+      if (FONTS.has(name)) return group();
+      if (name === "frac" || name === "tfrac" || name === "dfrac") {
+        const a = group(), b = group();
+        const wrap = x => (/^[\w.\u0370-\u03ff]+$/.test(x) ? x : `(${x})`);
+        return `${wrap(a)}/${wrap(b)}`;
+      }
+      if (name === "sqrt") return "√" + group();
+      return name;   // \cos, \max, \exp ... and anything else: its name
+    }
+    let out = "";
+    while (i < src.length) {
+      const c = src[i];
+      if (c === "\\") out += token();
+      else if (c === "_") { i++; out += script(SUB, "_"); }
+      else if (c === "^") { i++; out += script(SUP, "^"); }
+      else if (c === "{" ) out += group();
+      else if (c === "}" || c === "$") i++;
+      else if (c === "&") { out += " "; i++; }
+      else { out += c; i++; }
+    }
+    return out.replace(/\s+/g, " ");
+  }
+
+  /** Sphinx's search results summarise each page from its HTML source, where mathematics is
+   * still TeX (MathJax typesets it in the page, not in the summary) and folded code cells are
+   * text like any other: "... stops it with EventLocator on \(V_{Ez}\) ...".  The summary is
+   * made here from the page with its mathematics written as plain text (texToText) and
+   * without the code of its cells. */
+  function readableSearchSummaries() {
+    // searchtools.js declares `const Search` at its top level: a global binding, not a
+    // property of window
+    // eslint-disable-next-line no-undef
+    const S = typeof Search !== "undefined" ? Search : window.Search;
+    if (!S || typeof S.htmlToText !== "function" || S.htmlToText.granlib) return;
+    const original = S.htmlToText;
+    const plain = function (htmlString, anchor) {
+      try {
+        const doc = new DOMParser().parseFromString(htmlString, "text/html");
+        doc.querySelectorAll(".cell_input, .cell details.above-input, .cell details.below-input")
+          .forEach(e => e.remove());
+        doc.querySelectorAll(".math").forEach(e => {
+          e.textContent = " " + texToText(e.textContent).trim() + " ";
+        });
+        return original.call(this, doc.documentElement.outerHTML, anchor);
+      } catch (err) {
+        return original.call(this, htmlString, anchor);
+      }
+    };
+    plain.granlib = true;
+    S.htmlToText = plain;
+  }
+
   function start() {
     setUp();
     keepNumbersWhole();
+    readableSearchSummaries();
   }
 
   if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
