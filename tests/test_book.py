@@ -13,7 +13,19 @@ On each page, and at each width where it matters:
   scrolling/clipping box, at 1280 px and at 400 px; no horizontal scroll of the whole page;
 * every ``<img>`` loaded and has non-empty alt text; the notebook pages carry their figures;
 * the console shows no error, no script throws, no request fails, none leaves 127.0.0.1;
-* the glued stopping times are shown.
+* the glued stopping times are shown;
+* no code or text that talks about the tests or the build (``NBVAL`` markers,
+  ``_names_before_parameters``, "checked by the tests"), in the visible text or in the code of
+  any cell, folded (hide-input) or not: a reader can unfold it.
+
+Beyond what a page shows, what a reader does with it:
+
+* the sidebar toggles a reader sees work, at 400 px (the navigation and the page's contents
+  open as a dialog with their links, and Escape or a click beside it closes it) and at 1280 px
+  (the primary toggle collapses the navigation and brings it back);
+* the search page's results for a query (``stopping``) and the titles of the search index
+  show no raw TeX (Sphinx summarises a result from the page's HTML source, where mathematics
+  is still TeX).
 
 Full-page screenshots (``<page>-1280.png``, ``<page>-400.png``) go to ``screenshots/`` beside
 the HTML directory, for review.  Each failure names the page, the width and the defect.
@@ -127,8 +139,19 @@ MD_TABLE_ROW = re.compile(rf"(?:\|\s*{_DASH_CELL}\s*)+\|")
 MD_DELIMITER_LINE = re.compile(r"^(?=[^\n]*\|)(?=[^\n]*-)[ \t|:-]+$", re.M)
 FENCED_CODE = re.compile(r"^(`{3,}|~{3,})[^\n]*\n.*?^\1[ \t]*$", re.M | re.S)
 #: TeX that must not survive typesetting: a control word, \( \) \[ \], a sub/superscript group,
-#: a dollar (math delimiter left over, or an unescaped one).
-RAW_TEX = re.compile(r"\\[A-Za-z]+|\\[()\[\]]|[_^]\{|\$")
+#: a dollar (math delimiter left over, or an unescaped one), a Greek letter before an underscore
+#: (η_h: a subscript written out, not typeset).
+RAW_TEX = re.compile(r"\\[A-Za-z]+|\\[()\[\]]|[_^]\{|\$|[\u0370-\u03ff\u1f00-\u1fff]_")
+
+#: Code or text about the tests or the build, which a reader of the book has no use for: nbval's
+#: cell markers, the parameter cell's bookkeeping, a sentence that says what the tests check.
+BUILD_TALK = re.compile(r"\bNBVAL(?:[_-][\w-]+)?\b|_names_before_parameters"
+                        r"|checked by (?:the )?tests", re.I)
+
+#: The code of every cell and literal block of the article, folded (hide-input: in the DOM, in a
+#: closed <details>) or not: textContent, which a folded cell has too.
+_CELL_CODE_JS = r"""() => Array.from(document.querySelectorAll(
+    'article .cell_input, article pre')).map(e => e.textContent)"""
 
 # What "visible text" leaves out: code (cell inputs, literal blocks, inline literals), the
 # typeset mathematics itself, the page's navigation.
@@ -417,6 +440,7 @@ class Visit:
         self.raw = page.evaluate(_VISIBLE_TEXT_JS, CODE_SELECTOR)
         self.all_text = page.evaluate(
             "() => (document.querySelector('article.bd-article') || document.body).innerText")
+        self.cell_code = page.evaluate(_CELL_CODE_JS)
         self.tables = page.evaluate(
             "() => document.querySelectorAll('article.bd-article table').length")
         self.equations = page.evaluate("() => document.querySelectorAll('mjx-container').length")
@@ -575,20 +599,234 @@ def test_intro_pastes_stopping_times(visits):
             assert f"{values[key]:.6f}" in text, f"book/intro does not show {notebook}::{key}"
 
 
+def build_talk(visible: str, code: list[str]) -> list[str]:
+    """What a page says about the tests or the build (:data:`BUILD_TALK`), in its visible text
+    and in the code of its cells (folded or not), each found with its context."""
+    found = [f"in the text: {_excerpt(visible, m)}" for m in BUILD_TALK.finditer(visible)]
+    for block in code:
+        found += [f"in the code of a cell: {_excerpt(block, m)}"
+                  for m in BUILD_TALK.finditer(block)]
+    return found
+
+
+@pytest.mark.parametrize("name", list(PAGES))
+def test_no_code_about_tests_or_the_build(visits, name):
+    visit = visits[name]
+    found = build_talk(visit.all_text, visit.cell_code)
+    assert not found, (f"{name}: {len(found)} places talk about the tests or the build (a "
+                       f"folded cell too: a reader can unfold it): " + "; ".join(found[:5]))
+
+
+# -- what a reader does: the sidebar toggles ------------------------------------------------
+
+#: Links of a sidebar a reader can see and click: displayed, not hidden or transparent, inside
+#: the window, and on top at their centre (not under a backdrop or another box).
+_SIDEBAR_LINKS_JS = r"""(which) => {
+    const ids = which === 'primary' ? ['pst-primary-sidebar', 'pst-primary-sidebar-modal']
+                                    : ['pst-secondary-sidebar', 'pst-secondary-sidebar-modal'];
+    let count = 0;
+    for (const id of ids) {
+        const box = document.getElementById(id);
+        if (!box) continue;
+        for (const a of box.querySelectorAll('a[href]')) {
+            const r = a.getBoundingClientRect();
+            if (r.width === 0 || r.height === 0) continue;
+            if (!a.checkVisibility({visibilityProperty: true, opacityProperty: true})) continue;
+            const x = r.left + r.width / 2, y = r.top + r.height / 2;
+            if (x < 0 || y < 0 || x > innerWidth || y > innerHeight) continue;
+            const hit = document.elementFromPoint(x, y);
+            if (hit && (hit === a || a.contains(hit))) count++;
+        }
+    }
+    return count;
+}"""
+
+#: A sidebar counts as open when a reader sees at least this many of its links.
+OPEN_LINKS = 2
+
+
+def _wait_links(page, which: str, is_open: bool, timeout: float = 3_000) -> bool:
+    """Whether the sidebar ``which`` reaches the state (links seen, or none) within timeout."""
+    test = f"n => n {'>=' if is_open else '==='} {OPEN_LINKS if is_open else 0}"
+    try:
+        page.wait_for_function(f"() => ({test})(({_SIDEBAR_LINKS_JS})({json.dumps(which)}))",
+                               timeout=timeout)
+        return True
+    except Exception:  # playwright's TimeoutError
+        return False
+
+
+def sidebar_problems(page, width: int) -> list[str]:
+    """What goes wrong when a reader uses the sidebar toggles of the open page at ``width``:
+    the visible primary toggle must open the closed navigation (narrow: as a dialog, closed
+    again by Escape and by a click beside it) or collapse the open one and bring it back
+    (wide); the visible secondary toggle, where there is one, must open the page's contents
+    the same way.  A page without a visible primary toggle is a problem too."""
+    problems = []
+    names = {"primary": "the navigation", "secondary": "the page's contents"}
+    for which in ("primary", "secondary"):
+        toggles = page.locator(f".{which}-toggle:visible")
+        if toggles.count() == 0:
+            if which == "primary":
+                problems.append("no visible primary sidebar toggle")
+            continue
+        toggle = toggles.first
+        what = names[which]
+        label = (toggle.get_attribute("title") or toggle.get_attribute("aria-label")
+                 or f"{which} toggle")
+        was_open = page.evaluate(_SIDEBAR_LINKS_JS, which) >= OPEN_LINKS
+        toggle.click()
+        if not _wait_links(page, which, not was_open):
+            problems.append(f"a click on the visible {label!r} left {what} "
+                            f"{'open' if was_open else 'closed'}")
+            continue
+        if was_open:
+            # a wide screen: the sidebar collapsed; a second click brings it back
+            toggle.click()
+            if not _wait_links(page, which, True):
+                problems.append(f"a second click on {label!r} did not bring {what} back")
+            continue
+        page.keyboard.press("Escape")
+        if not _wait_links(page, which, False):
+            problems.append(f"Escape did not close {what} opened by {label!r}")
+            page.reload()
+            continue
+        toggle.click()
+        if not _wait_links(page, which, True):
+            problems.append(f"a second click on {label!r} did not open {what} again")
+            continue
+        # a click beside the dialog (on its backdrop), at the other side of the window
+        size = page.viewport_size
+        x = 8 if which == "secondary" else size["width"] - 8
+        page.mouse.click(x, size["height"] // 2)
+        if not _wait_links(page, which, False):
+            problems.append(f"a click beside {what} did not close it")
+            page.keyboard.press("Escape")
+    return problems
+
+
+#: Pages the toggles are tried on: a Markdown page and a notebook page (both have a contents
+#: sidebar).
+SIDEBAR_PAGES = ["book/model", "notebooks/single_pendulum"]
+
+
+def _open(browser, url: str, width: int):
+    context = browser.new_context(viewport={"width": width, "height": HEIGHT})
+    page = context.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(url, wait_until="networkidle", timeout=60_000)
+    return context, page, errors
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+@pytest.mark.parametrize("name", SIDEBAR_PAGES)
+def test_sidebar_toggles_open_and_close_the_navigation(site, browser, name, width):
+    context, page, errors = _open(browser, site + PAGES[name], width)
+    try:
+        # the starting state a reader expects: the navigation beside the text on a wide
+        # screen, folded away on a phone
+        start_open = page.evaluate(_SIDEBAR_LINKS_JS, "primary") >= OPEN_LINKS
+        problems = [] if start_open == (width >= 992) else [
+            f"the navigation starts {'open' if start_open else 'closed'}"]
+        problems += sidebar_problems(page, width)
+        if width >= 1200 and page.locator("#pst-secondary-sidebar a[href]").count():
+            if page.evaluate(_SIDEBAR_LINKS_JS, "secondary") < OPEN_LINKS:
+                problems.append("the page's contents are not shown beside the text")
+        problems += [f"script error: {e}" for e in errors]
+        page.screenshot(path=str(SCREENSHOTS / f"sidebar-{name.replace('/', '-')}-{width}.png"))
+    finally:
+        context.close()
+    assert not problems, f"{name} at {width} px: " + "; ".join(problems)
+
+
+# -- what a reader does: the search page ----------------------------------------------------
+
+SEARCH_QUERY = "stopping"
+
+
+def search_results(browser, site: str, query: str = SEARCH_QUERY) -> list[str]:
+    """The text of each result of the search page for ``query``, once every summary is in."""
+    context = browser.new_context(viewport={"width": WIDTHS[0], "height": HEIGHT})
+    try:
+        page = context.new_page()
+        page.goto(f"{site}search.html?q={query}", wait_until="networkidle", timeout=60_000)
+        page.wait_for_function("() => /Search finished|did not match/.test("
+                               "(document.querySelector('#search-results .search-summary')"
+                               " || {}).innerText || '')", timeout=30_000)
+        # the summaries are fetched one page at a time: wait until the results stop changing
+        before, deadline = None, time.monotonic() + 30
+        while time.monotonic() < deadline:
+            page.wait_for_load_state("networkidle")
+            now = page.evaluate("() => Array.from(document.querySelectorAll("
+                                "'#search-results li')).map(li => li.innerText)")
+            if now == before:
+                return now
+            before = now
+            page.wait_for_timeout(400)
+        return before or []
+    finally:
+        context.close()
+
+
+def raw_markup(texts) -> list[str]:
+    """Raw TeX (:data:`RAW_TEX`) in each of ``texts``, with its context."""
+    return [f"raw TeX {m.group()!r} {_excerpt(t, m)}" for t in texts for m in RAW_TEX.finditer(t)]
+
+
+def search_index_titles(path: Path) -> list[str]:
+    """Every title of a Sphinx search index (``searchindex.js``): the pages' and the sections'."""
+    text = path.read_text()
+    index = json.loads(text[text.index("(") + 1:text.rindex(")")])
+    return list(index.get("titles", [])) + list(index.get("alltitles", {}))
+
+
+def test_search_results_show_no_raw_tex(site, browser):
+    results = search_results(browser, site)
+    assert results, f"the search page found nothing for {SEARCH_QUERY!r}"
+    found = raw_markup(results)
+    assert not found, (f"search results for {SEARCH_QUERY!r}: " + "; ".join(found[:6])
+                       + (f" (and {len(found) - 6} more)" if len(found) > 6 else ""))
+
+
+def test_search_index_titles_show_no_raw_tex(site):
+    titles = search_index_titles(HTML / "searchindex.js")
+    assert titles, "searchindex.js has no titles"
+    found = raw_markup(titles)
+    assert not found, "searchindex.js titles: " + "; ".join(found[:6])
+
+
 # -- the checks themselves can fail ---------------------------------------------------------
 
 @pytest.mark.parametrize("text", [
     "| a | b | |---|---| | 1 | 2 |", "| :-- | --: |", "| a | |\u2014|\u2014|", "|:\u2013|",
     "$\\dot q_0$ (rad/s)", "\\frac{1}{2}",
-    "V_{Ez}", "costs $5", "\\(x\\)"])
+    "V_{Ez}", "costs $5", "\\(x\\)", "the coefficient η_h", "λ_w and η_v"])
 def test_detectors_find_raw_markup(text):
     assert MD_TABLE_ROW.search(text) or RAW_TEX.search(text), text
 
 
 @pytest.mark.parametrize("text", ["0.430262 s", "q̇₀ = −3 rad/s", "largest |Δ| [s]",
-                                  "a | b", "h = 2·10⁻⁵ s", "1988\u20132005", "x \u2014 y"])
+                                  "a | b", "h = 2·10⁻⁵ s", "1988\u20132005", "x \u2014 y",
+                                  "ηₕ and ηᵥ, λ", "on V_Ez", "t_max reached"])
 def test_detectors_pass_rendered_text(text):
     assert not (MD_TABLE_ROW.search(text) or RAW_TEX.search(text)), text
+
+
+@pytest.mark.parametrize("visible, code", [
+    ("The line below, checked by the tests, prints the result.", []),
+    ("", ["# NBVAL_CHECK_OUTPUT\nfor dq0 in rates:\n    print(dq0)"]),
+    ("", ["# nbval-ignore-output\nx = 1"]),
+    ("", ["_names_before_parameters = set(globals())"]),
+])
+def test_build_talk_detector_finds(visible, code):
+    assert build_talk(visible, code), (visible, code)
+
+
+@pytest.mark.parametrize("text", ["the unit tests of granlib", "make book builds the book",
+                                  "checked against granlib", "nbvalues"])
+def test_build_talk_detector_passes(text):
+    assert not build_talk(text, [text]), text
 
 
 def test_source_table_count():
@@ -606,6 +844,10 @@ BROKEN_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8">
 </head><body><main><article class="bd-article" style="width: 600px">
 <p>| case | time | |---|---| | 1 | 0.43 |</p>
 <p>the impact rate $\\dot q_0$ in rad/s</p>
+<p>the coefficient η_h of the drag</p>
+<div class="cell tag_hide-input"><details class="hide above-input"><summary>Show code</summary>
+<div class="cell_input"><div class="highlight"><pre># NBVAL_IGNORE_OUTPUT
+x = 1</pre></div></div></details></div>
 <div class="math notranslate nohighlight">\\[ x = a_1 + a_2 + a_3 + a_4 + a_5 + a_6 + a_7 + a_8
  + a_9 + a_{10} + a_{11} + a_{12} + a_{13} + a_{14} + a_{15} + a_{16} + a_{17} + a_{18} \\]</div>
 <img src="data:image/gif;base64,R0lGODlhAQABAAAAACw=" width="900" height="10">
@@ -626,6 +868,10 @@ def test_checks_catch_a_broken_page(browser, tmp_path):
         visit.close()
     assert MD_TABLE_ROW.search(visit.raw), visit.raw
     assert RAW_TEX.search(visit.raw), visit.raw
+    assert "η_" in " ".join(raw_markup([visit.raw])), visit.raw
+    # the folded cell's code is not visible, and is found all the same
+    assert "NBVAL" not in visit.all_text
+    assert any("NBVAL_IGNORE_OUTPUT" in f for f in build_talk(visit.all_text, visit.cell_code))
     assert visit.equations == 1 and not visit.tex_errors
     for width in WIDTHS:
         found = " ".join(visit.overflow[width])
@@ -634,3 +880,96 @@ def test_checks_catch_a_broken_page(browser, tmp_path):
     assert "broken page" in visit.console, visit.console
     assert any("missing.png" in url for url in visit.failed), visit.failed
     assert any("example.org" in url for url in visit.foreign), visit.foreign
+
+
+#: The themes' toggle bug, reduced: two copies of the primary toggle, the first hidden and the
+#: only one with a handler (a dialog on a narrow screen, a collapsed sidebar on a wide one);
+#: SCRIPT is where the book's own script goes (or nothing).
+SIDEBAR_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8"><link rel="icon" href="data:,">
+<style>
+  body { margin: 0; font: 16px sans-serif; }
+  .bd-header button { display: none; }
+  #pst-primary-sidebar { position: fixed; left: 0; top: 3rem; width: 250px; }
+  #pst-primary-sidebar.pst-sidebar-hidden { visibility: hidden; }
+  @media (max-width: 991px) { #pst-primary-sidebar { visibility: hidden; } }
+  dialog { margin: 0; height: 100vh; max-height: 100vh; width: 75%; max-width: 350px; }
+  main { margin-left: 270px; }
+</style></head><body>
+<header class="bd-header"><button class="sidebar-toggle primary-toggle">menu</button></header>
+<dialog id="pst-primary-sidebar-modal"></dialog>
+<div id="pst-primary-sidebar" class="bd-sidebar-primary"><nav class="bd-docs-nav">
+  <a href="#one">Chapter one</a><br><a href="#two">Chapter two</a><br><a href="#three">Three</a>
+</nav></div>
+<main><div class="bd-header-article"><button class="sidebar-toggle primary-toggle btn"
+  title="Toggle primary sidebar">&#9776;</button></div><article class="bd-article"><p>Text</p>
+</article></main>
+<script>
+  const bound = document.querySelector(".primary-toggle");
+  const dialog = document.getElementById("pst-primary-sidebar-modal");
+  const sidebar = document.getElementById("pst-primary-sidebar");
+  const move = (a, b) => Array.from(a.childNodes).forEach(n => b.appendChild(n));
+  bound.addEventListener("click", () => {
+    if (matchMedia("(min-width: 992px)").matches) sidebar.classList.toggle("pst-sidebar-hidden");
+    else { move(sidebar, dialog); dialog.showModal(); }
+  });
+  dialog.addEventListener("click", e => {
+    const r = dialog.getBoundingClientRect();
+    if (e.clientX < r.left || e.clientX > r.right || e.clientY < r.top || e.clientY > r.bottom)
+      dialog.close();
+  });
+  dialog.addEventListener("close", () => move(dialog, sidebar));
+</script>
+SCRIPT
+</body></html>
+"""
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_sidebar_check_catches_a_dead_toggle(browser, width):
+    """The toggle check finds the themes' bug on a page made to have it, and finds nothing once
+    the book's own script (book/_static/granlib.js) is on the page."""
+    script = (ROOT / "book" / "_static" / "granlib.js").read_text()
+    found = {}
+    for fixed in (False, True):
+        context = browser.new_context(viewport={"width": width, "height": HEIGHT})
+        try:
+            page = context.new_page()
+            errors = []
+            page.on("pageerror", lambda e, errors=errors: errors.append(str(e)))
+            page.set_content(SIDEBAR_PAGE.replace(
+                "SCRIPT", f"<script>{script}</script>" if fixed else ""))
+            found[fixed] = sidebar_problems(page, width) + [f"script error: {e}" for e in errors]
+        finally:
+            context.close()
+    assert found[False] and "a click on the visible 'Toggle primary sidebar'" in found[False][0], (
+        found[False])
+    assert not found[True], found[True]
+
+
+#: A page for the search check: its text (not its mathematics, which the book's script writes
+#: as plain text) and its title hold raw TeX.
+SEARCH_BROKEN_PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8"></head><body>
+<div role="main"><section id="s"><h1>Stopping at t_s</h1>
+<p>The stopping time of the case \\\\(\\\\dot q_0\\\\) = -3 rad/s with the coefficient η_h.</p>
+</section></div></body></html>
+"""
+
+
+def test_search_check_catches_raw_tex(browser, tmp_path):
+    if not (HTML / "search.html").exists():
+        _unavailable(f"the book is not built ({HTML / 'search.html'} missing)")
+    (tmp_path / "_static").symlink_to(HTML / "_static")
+    (tmp_path / "search.html").write_text((HTML / "search.html").read_text())
+    (tmp_path / "broken.html").write_text(SEARCH_BROKEN_PAGE)
+    index = {"docnames": ["broken"], "filenames": ["broken.md"],
+             "titles": ["Stopping at \\(t_s\\)"], "terms": {"stop": 0, "time": 0},
+             "titleterms": {"stop": 0}, "objects": {}, "objnames": {}, "objtypes": {},
+             "alltitles": {"Stopping at \\(t_s\\)": [[0, None]]}, "indexentries": {},
+             "envversion": {}}
+    (tmp_path / "searchindex.js").write_text(f"Search.setIndex({json.dumps(index)})")
+    with serve(tmp_path) as url:
+        results = search_results(browser, url, "stopping")
+    assert results and any("rad/s" in r for r in results), results
+    found = " ".join(raw_markup(results))
+    assert "\\(" in found and "η_" in found, results
+    assert raw_markup(search_index_titles(tmp_path / "searchindex.js"))
