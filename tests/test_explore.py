@@ -6,7 +6,10 @@ parameter checks.  The browser tests (``-m browser``, run by ``make book-test``)
 in the built book, served on 127.0.0.1 as in ``tests/test_book.py``: every request off
 127.0.0.1 or console error fails; sliders are moved and the stopping times shown compared with
 granlib's; the in-page simulation of the single pendulum is run on every grid point and on cases
-between them; the map's click is checked; screenshots go to the build's ``screenshots/``.
+between them; the map's click is checked; a value a reader types that a field cannot take
+(not a number, out of its range) must bring a visible message next to the field, in a live
+region, naming the parameter and its allowed range; the double pendulum's legends must leave
+the plot areas free; screenshots go to the build's ``screenshots/``.
 """
 
 from __future__ import annotations
@@ -534,6 +537,161 @@ def test_double_sliders_and_map_show_granlib_cases(explore_page):
     assert marker == [a, b]
     page.evaluate("() => { document.activeElement.blur(); window.scrollTo(0, 0); }")
     page.screenshot(path=str(shots / "explore-map-click-1280.png"), full_page=True)
+    assert not problems, problems
+
+
+# -- typed values: a reader types what the field cannot take ---------------------------------
+
+_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def typed_value_problems(page, ident: str, typed: str) -> list[str]:
+    """What goes wrong when a reader types ``typed`` into the number box of slider ``ident``
+    (``#<ident>-value``) and presses Enter: unless the value is taken as typed, a visible
+    message next to the field (in its row, or named by its aria-describedby), in a live region,
+    must name the parameter (its label) and its allowed range (the slider's min and max)."""
+    box = f"#{ident}-value"
+    before = page.evaluate("""id => { const r = document.getElementById(id);
+        const label = document.querySelector(`label[for="${id}"]`);
+        return {min: +r.min, max: +r.max, value: +r.value,
+                label: (label ? label.innerText : r.getAttribute('aria-label') || id).trim()};
+    }""", ident)
+    page.fill(box, typed)
+    page.press(box, "Enter")
+    after = page.evaluate(r"""box => {
+        const b = document.querySelector(box);
+        const row = b.closest('.explore-control') || b.parentElement;
+        const described = (b.getAttribute('aria-describedby') || '').split(/\s+/)
+            .map(i => i && document.getElementById(i)).filter(Boolean);
+        const candidates = Array.from(new Set([
+            ...row.querySelectorAll('[aria-live], [role="status"], [role="alert"]'),
+            ...described]));
+        const seen = candidates.filter(e => e.innerText.trim()
+            && e.checkVisibility({visibilityProperty: true, opacityProperty: true})
+            && e.getBoundingClientRect().width > 1 && e.getBoundingClientRect().height > 1);
+        const live = e => !!e.closest('[aria-live]:not([aria-live="off"]), [role="status"], '
+                                      + '[role="alert"]');
+        return {box: b.value, messages: seen.map(e => ({text: e.innerText.trim(), live: live(e)}))};
+    }""", box)
+    label, what = before["label"], f"typing {typed!r} into {before['label']!r}"
+    try:
+        taken = float(typed.replace("\u2212", "-"))
+    except ValueError:
+        taken = None
+    if taken is not None and before["min"] <= taken <= before["max"] and after["box"] and abs(
+            float(after["box"]) - taken) < 1e-12:
+        return []  # taken as typed: nothing to say
+    if not after["messages"]:
+        return [f"{what} left no visible message next to the field (the box shows "
+                f"{after['box']!r})"]
+    problems = []
+    text = " ".join(m["text"] for m in after["messages"])
+    if not any(m["live"] for m in after["messages"]):
+        problems.append(f"{what}: the message is not in a live region (aria-live)")
+    if label.lower() not in text.lower():
+        problems.append(f"{what}: the message does not name the parameter: {text!r}")
+    # each number as written, and how far it may be from what it rounds (0.4744 for 0.474437)
+    numbers = [(float(x), 0.5 * 10.0 ** -len(x.partition(".")[2].partition("e")[0]) + 1e-12)
+               for x in _NUMBER.findall(text.replace("\u2212", "-"))]
+    if not any(abs(x - before["min"]) <= tol for x, tol in numbers) or not any(
+            abs(x - before["max"]) <= tol for x, tol in numbers):
+        problems.append(f"{what}: the message does not give the allowed range "
+                        f"{before['min']:g} to {before['max']:g}: {text!r}")
+    return problems
+
+
+#: What a reader may type that a field cannot take: not a number, NaN, nothing, a rate below
+#: the range, an angle above it, on both pendulums.
+BAD_VALUES = [("single-dq0", "abc"), ("single-dq0", "nan"), ("single-dq0", "-10"),
+              ("single-q0", "95"), ("single-q0", ""), ("double-dq10", "-12"),
+              ("double-q10", "20"), ("double-q20", "nan"), ("single-time", "5")]
+
+
+@browser_only
+@pytest.mark.parametrize("ident, typed", BAD_VALUES)
+def test_typed_value_out_of_range_is_said(explore_page, ident, typed):
+    page, problems, _, shots = explore_page
+    found = typed_value_problems(page, ident, typed)
+    if (ident, typed) == BAD_VALUES[0]:
+        page.evaluate("id => document.getElementById(id).scrollIntoView({block: 'center'})",
+                      f"{ident}-value")
+        page.screenshot(path=str(shots / "explore-typed-value-1280.png"))
+    # the box shows a value the slider has: the one kept or the nearest allowed
+    box, slider = page.input_value(f"#{ident}-value"), page.input_value(f"#{ident}")
+    assert box and abs(float(box) - float(slider)) < 1e-3, (box, slider)
+    # a value the field takes clears the message
+    _set(page, ident, float(slider))
+    left = page.evaluate("id => Array.from(document.getElementById(id + '-value')"
+                         ".closest('.explore-control').querySelectorAll('[aria-live]'))"
+                         ".map(e => e.innerText.trim()).join(' ')", ident)
+    assert not found, "; ".join(found)
+    assert not left, f"a message stays after the slider moved: {left!r}"
+    assert not problems, problems
+
+
+#: A field as the chapter had it before: the typed value clamped or reverted without a word
+#: (SAY empty), or with a message that names neither the parameter nor the range.
+SILENT_FIELD = """<!DOCTYPE html><html><head><meta charset="utf-8"></head><body>
+<div class="explore-control"><label for="rate">impact rate q̇₀</label>
+<input type="range" id="rate" min="-6" max="-0.1" step="0.01" value="-3">
+<input type="text" id="rate-value" value="-3"><p id="note" aria-live="polite"></p></div>
+<script>
+  const range = document.getElementById("rate"), box = document.getElementById("rate-value");
+  box.addEventListener("change", () => {
+    const v = +box.value;
+    if (Number.isFinite(v)) range.value = Math.min(Math.max(v, -6), -0.1);
+    box.value = range.value;
+    SAY
+  });
+</script></body></html>"""
+
+
+@browser_only
+@pytest.mark.parametrize("say", ["", "document.getElementById('note').textContent = 'Invalid.';",
+                                 "document.getElementById('note').textContent = "
+                                 "'impact rate q̇₀: invalid';"])
+def test_typed_value_check_catches_a_silent_field(browser, say):  # noqa: F811
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    try:
+        page = context.new_page()
+        page.set_content(SILENT_FIELD.replace("SAY", say))
+        found = [typed_value_problems(page, "rate", typed) for typed in ("-10", "abc")]
+        assert typed_value_problems(page, "rate", "-2.5") == []
+    finally:
+        context.close()
+    assert all(found), found
+
+
+# -- the double pendulum's legends ----------------------------------------------------------
+
+_LEGEND_OVER_PLOT_JS = r"""id => {
+    const gd = document.getElementById(id);
+    const legend = gd.querySelector('.legend'), plot = gd.querySelector('.nsewdrag');
+    if (!legend || !plot) return null;
+    const a = legend.getBoundingClientRect(), b = plot.getBoundingClientRect();
+    const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+    const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+    return w > 1 && h > 1 ? [Math.round(w), Math.round(h)] : [];
+}"""
+
+
+@browser_only
+@pytest.mark.parametrize("width", [1280, 400])
+def test_double_legends_leave_the_curves_free(explore_page, width):
+    """The legends of the double pendulum's q and q' figures lie outside their plot areas, so
+    they never hide the end of a curve (at 1280 px, and at 400 px where the plots are narrow)."""
+    page, problems, _, _ = explore_page
+    page.set_viewport_size({"width": width, "height": 900})
+    page.wait_for_timeout(600)   # explore.js resizes the plots 100 ms after the window
+    try:
+        for ident in ("double-q", "double-dq"):
+            overlap = page.evaluate(_LEGEND_OVER_PLOT_JS, ident)
+            assert overlap is not None, f"#{ident} has no legend"
+            assert overlap == [], (f"#{ident} at {width} px: its legend covers {overlap} px "
+                                   "of the plot area")
+    finally:
+        page.set_viewport_size({"width": 1280, "height": 900})
+        page.wait_for_timeout(300)
     assert not problems, problems
 
 
