@@ -151,7 +151,7 @@ BUILD_TALK = re.compile(r"\bNBVAL(?:[_-][\w-]+)?\b|_names_before_parameters"
 #: The code of every cell and literal block of the article, folded (hide-input: in the DOM, in a
 #: closed <details>) or not: textContent, which a folded cell has too.
 _CELL_CODE_JS = r"""() => Array.from(document.querySelectorAll(
-    'article .cell_input, article pre')).map(e => e.textContent)"""
+    'article .cell_input, article pre:not(.cell_input pre)')).map(e => e.textContent)"""
 
 # What "visible text" leaves out: code (cell inputs, literal blocks, inline literals), the
 # typeset mathematics itself, the page's navigation.
@@ -601,7 +601,8 @@ def test_intro_pastes_stopping_times(visits):
 
 def build_talk(visible: str, code: list[str]) -> list[str]:
     """What a page says about the tests or the build (:data:`BUILD_TALK`), in its visible text
-    and in the code of its cells (folded or not), each found with its context."""
+    outside code (``visible``) and in the code of its cells (folded or not), each found with
+    its context."""
     found = [f"in the text: {_excerpt(visible, m)}" for m in BUILD_TALK.finditer(visible)]
     for block in code:
         found += [f"in the code of a cell: {_excerpt(block, m)}"
@@ -612,7 +613,7 @@ def build_talk(visible: str, code: list[str]) -> list[str]:
 @pytest.mark.parametrize("name", list(PAGES))
 def test_no_code_about_tests_or_the_build(visits, name):
     visit = visits[name]
-    found = build_talk(visit.all_text, visit.cell_code)
+    found = build_talk(visit.raw, visit.cell_code)
     assert not found, (f"{name}: {len(found)} places talk about the tests or the build (a "
                        f"folded cell too: a reader can unfold it): " + "; ".join(found[:5]))
 
@@ -871,7 +872,7 @@ def test_checks_catch_a_broken_page(browser, tmp_path):
     assert "η_" in " ".join(raw_markup([visit.raw])), visit.raw
     # the folded cell's code is not visible, and is found all the same
     assert "NBVAL" not in visit.all_text
-    assert any("NBVAL_IGNORE_OUTPUT" in f for f in build_talk(visit.all_text, visit.cell_code))
+    assert any("NBVAL_IGNORE_OUTPUT" in f for f in build_talk(visit.raw, visit.cell_code))
     assert visit.equations == 1 and not visit.tex_errors
     for width in WIDTHS:
         found = " ".join(visit.overflow[width])
