@@ -36,6 +36,11 @@
  * Text holding TeX ($, \( ...) and typeset or code elements are left alone.
  *
  * 3. Search results without raw TeX (readableSearchSummaries, below).
+ *
+ * 4. A figure of several panels stays readable on a phone (wideFiguresScroll, below): scaled
+ * to a 400 px column, a 1000 px wide two-panel figure has its tick labels at about 4 px.  On a
+ * narrow screen such a figure keeps at least 90 % of its drawn width and scrolls sideways in
+ * its own box (the page does not), and a tap opens it at full size.
  */
 (function () {
   "use strict";
@@ -250,10 +255,38 @@
     S.htmlToText = plain;
   }
 
+  // the figures drawn wider than this (px) and at least this much wider than tall are the
+  // book's multi-panel figures
+  var WIDE_FIGURE = 800, WIDE_RATIO = 1.6;
+
+  function markWide(img) {
+    var w = img.naturalWidth, h = img.naturalHeight;
+    if (!w || !h || w < WIDE_FIGURE || w / h < WIDE_RATIO) return;
+    if (img.closest(".granlib-wide-figure")) return;
+    var box = document.createElement("div");
+    box.className = "granlib-wide-figure";
+    box.style.setProperty("--granlib-figure-width", Math.round(0.9 * w) + "px");
+    img.parentNode.insertBefore(box, img);
+    var link = document.createElement("a");
+    link.href = img.src;
+    link.title = "Open the figure at full size";
+    link.appendChild(img);
+    box.appendChild(link);
+  }
+
+  function wideFiguresScroll() {
+    var imgs = document.querySelectorAll("article figure img, article .cell_output img");
+    imgs.forEach(function (img) {
+      if (img.complete) markWide(img);
+      else img.addEventListener("load", function () { markWide(img); }, { once: true });
+    });
+  }
+
   function start() {
     setUp();
     keepNumbersWhole();
     readableSearchSummaries();
+    wideFiguresScroll();
   }
 
   if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start);
