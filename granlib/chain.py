@@ -63,8 +63,11 @@ from .params import (
 
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
            "fixed_step_run", "state_info", "joint_depths", "regime_terms", "kinematics",
-           "regime_model", "tip_rate", "METHODS", "ALL_METHODS", "MAX_LINKS", "chain_terms",
+           "regime_model", "tip_rate", "METHODS", "ALL_METHODS", "MAX_LINKS",
            "JOINT_IN_BED", "compiled_regime", "COMPILED_SOLVER"]
+# chain_terms is granlib.dynamics' (imported above, documented there): listed here, Sphinx's
+# viewcode took granlib.chain for the home of every name of dynamics.py, and its source page
+# linked to anchors that do not exist (granlib.chain.kernels, .Kernels, .terms_size)
 
 #: Fixed-step methods and the code of their step in the compiled loop.
 METHODS = SCHEMES

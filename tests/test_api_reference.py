@@ -132,3 +132,26 @@ def test_homes_of_a_reexported_name():
 
     assert "granlib.events" in homes(granlib.double, "REGIME_NAMES")
     assert "granlib.double" not in homes(granlib.double, "REGIME_NAMES")
+
+
+@pytest.mark.built
+def test_source_pages_link_to_entries_that_exist():
+    """The "[docs]" links of the source pages (sphinx.ext.viewcode) land on an entry: a name
+    listed in another module's ``__all__`` once made every name of its home module link to
+    anchors of that other module, which do not exist."""
+    import re
+
+    pages = sorted((HTML / "_modules").rglob("*.html"))
+    if not pages:
+        pytest.skip(f"{HTML}: book not built (make book)")
+    broken, ids = [], {}
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        for href, anchor in set(re.findall(r'href="([^"#]*\.html)#([^"]+)"', text)):
+            target = (page.parent / href).resolve()
+            if target not in ids:
+                ids[target] = (set(re.findall(r'id="([^"]+)"', target.read_text(encoding="utf-8")))
+                               if target.exists() else set())
+            if anchor not in ids[target]:
+                broken.append(f"{page.relative_to(HTML)} -> {href}#{anchor}")
+    assert not broken, f"{len(broken)} source-page links to no entry: {broken[:5]}"

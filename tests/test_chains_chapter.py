@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from granlib import chain_study as cs
-from granlib.chain import JOINT_IN_BED, chain_terms, joint_depths, simulate_chain
+from granlib.chain import JOINT_IN_BED, joint_depths, simulate_chain
+from granlib.dynamics import chain_terms
 from granlib.energy import TERMS, audit_chain
 from granlib.params import DoublePendulum, ParameterError
 
