@@ -19,6 +19,15 @@ An output that only a browser can show (an animation, an interactive plot: IPyth
 object) falls back in print on its text form, ``<IPython.core.display.HTML object>``; the PDF
 says instead that the output is in the HTML edition.
 
+In the PDF the front page (the toc's root, ``book/intro``) opens the book with a chapter of its
+own.  Sphinx's LaTeX writer takes the first section title of the document as the *document's*
+title and drops it (the book's title, from ``_config.yml``, is already set), and
+sphinx-jupyterbook-latex flattens the root page's sub-sections into bold lines: without help the
+front page's text would start headless after the table of contents, and its pages would run
+under the contents' mark ("CONTENTS", set by ``\tableofcontents``), the last one any
+``\chapter`` set.  :class:`RootChapterTitle` gives it an unnumbered chapter: its heading, its
+line in the contents and the PDF's outline, and its name as the running mark.
+
 A glued output is shown where the text pastes it, not also in the cell that glued it.  The
 chapters glue with ``display=True``, so that an executed notebook opened in Jupyter (a re-run,
 say) shows its figures, tables and verdicts in the cells that make them; myst-nb would then
@@ -173,6 +182,43 @@ class BrowserOnlyOutputs(SphinxPostTransform):
                 block.replace_self(note)
 
 
+class RootChapter(nodes.Element):
+    """LaTeX: the unnumbered chapter that opens the root page (see :class:`RootChapterTitle`);
+    ``title`` is its text, ``anchors`` the ids of the page's section."""
+
+
+def visit_root_chapter(self, node: RootChapter) -> None:
+    title = self.escape(node["title"])
+    labels = "".join(self.hypertarget(anchor, anchor=False) for anchor in node["anchors"])
+    # \chapter* sets neither a line of the contents nor a mark: both by hand, after an anchor
+    # on its page (for the contents' link and the outline)
+    self.body.append("\n\\chapter*{%s}\n\\phantomsection%s\n"
+                     "\\addcontentsline{toc}{chapter}{%s}\n\\markboth{%s}{%s}\n"
+                     % (title, labels, title, title, title))
+    raise nodes.SkipNode
+
+
+def _skip(self, node) -> None:
+    raise nodes.SkipNode
+
+
+class RootChapterTitle(SphinxPostTransform):
+    """LaTeX only: the root page's title as an unnumbered chapter, right after the title node
+    the writer takes for the document's (and skips)."""
+
+    default_priority = 400
+    builders = ("latex",)
+
+    def run(self, **kwargs) -> None:
+        if self.app.project.path2doc(self.document["source"]) != self.config.root_doc:
+            return
+        section = next(iter(self.document.findall(nodes.section)), None)
+        if section is None or not isinstance(section[0], nodes.title):
+            return
+        chapter = RootChapter(title=section[0].astext(), anchors=list(section["ids"]))
+        section.insert(1, chapter)
+
+
 _PROSE = "granlib_prose_docstring"
 
 
@@ -280,4 +326,7 @@ def setup(app: Sphinx) -> dict:
     app.add_directive("citation-cff", CitationCff)
     app.add_post_transform(LongTableColumns)
     app.add_post_transform(BrowserOnlyOutputs)
+    app.add_node(RootChapter, latex=(visit_root_chapter, None), html=(_skip, None),
+                 text=(_skip, None))
+    app.add_post_transform(RootChapterTitle)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
