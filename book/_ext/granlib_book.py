@@ -24,8 +24,8 @@ own.  Sphinx's LaTeX writer takes the first section title of the document as the
 title and drops it (the book's title, from ``_config.yml``, is already set), and
 sphinx-jupyterbook-latex flattens the root page's sub-sections into bold lines: without help the
 front page's text would start headless after the table of contents, and its pages would run
-under the contents' mark ("CONTENTS", set by ``\tableofcontents``), the last one any
-``\chapter`` set.  :class:`RootChapterTitle` gives it an unnumbered chapter: its heading, its
+under the contents' mark ("CONTENTS", set by ``\\tableofcontents``), the last one any
+``\\chapter`` set.  :class:`RootChapterTitle` gives it an unnumbered chapter: its heading, its
 line in the contents and the PDF's outline, and its name as the running mark.
 
 A glued output is shown where the text pastes it, not also in the cell that glued it.  The
@@ -192,9 +192,9 @@ def visit_root_chapter(self, node: RootChapter) -> None:
     labels = "".join(self.hypertarget(anchor, anchor=False) for anchor in node["anchors"])
     # \chapter* sets neither a line of the contents nor a mark: both by hand, after an anchor
     # on its page (for the contents' link and the outline)
-    self.body.append("\n\\chapter*{%s}\n\\phantomsection%s\n"
-                     "\\addcontentsline{toc}{chapter}{%s}\n\\markboth{%s}{%s}\n"
-                     % (title, labels, title, title, title))
+    self.body.append(f"\n\\chapter*{{{title}}}\n\\phantomsection{labels}\n"
+                     f"\\addcontentsline{{toc}}{{chapter}}{{{title}}}\n"
+                     f"\\markboth{{{title}}}{{{title}}}\n")
     raise nodes.SkipNode
 
 
