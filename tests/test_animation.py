@@ -53,3 +53,41 @@ def test_a_run_without_a_stopping_time_is_animated_to_its_end_with_alt_text():
     assert label.get_text().startswith(f"t = {r.t[-1]:.3f} s")
     del anim
     gc.collect()
+
+
+def test_frame_strip_draws_the_animation_from_impact_to_the_stop():
+    import matplotlib.pyplot as plt
+
+    from granlib.animation import frame_strip
+    from granlib.params import ParameterError
+
+    r = simulate_single(30.0, -3.0)
+    fig = frame_strip(r, 30.0, count=5, columns=3)
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(axes) == 5 and len(fig.axes) == 6  # the sixth cell of the grid left empty
+    times = np.linspace(0.0, r.stopping_time, 5)
+    for ax, t in zip(axes, times, strict=True):
+        assert ax.get_title().startswith(f"t = {t:.3f} s")
+        x, z = (np.asarray(a) for a in ax.lines[2].get_data())  # surface, pivot, chain
+        q = r.sol(t)[0, 0]
+        assert np.allclose([x[-1], z[-1]], [0.5 * np.sin(q), 0.5 * np.cos(q)])
+    # at impact the tip is at the surface: nothing immersed; at the stop it is in the bed
+    assert len(axes[0].lines[3].get_xdata()) == 0
+    assert len(axes[-1].lines[3].get_xdata()) == 2
+    # one scale for every frame, as in the animation
+    assert len({ax.get_xlim() for ax in axes}) == 1 and len({ax.get_ylim() for ax in axes}) == 1
+    plt.close(fig)
+
+    r2 = simulate_double(75.0, 45.0, -5.0, -5.0)
+    fig = frame_strip(r2, (75.0, 45.0), count=2, columns=2)
+    chain = fig.axes[1].lines[2]
+    q1, q2 = r2.sol(r2.stopping_time)[:2, 0]
+    tip = [0.3 * np.sin(q1) + 0.5 * np.sin(q2), 0.3 * np.cos(q1) + 0.5 * np.cos(q2)]  # L1, L2
+    assert len(chain.get_xdata()) == 3  # O, A and the tip
+    assert np.allclose([chain.get_xdata()[-1], chain.get_ydata()[-1]], tip)
+    assert fig.get_suptitle() == "double pendulum, q10 = 75, q20 = 45 deg"
+    plt.close(fig)
+    with pytest.raises(ParameterError, match="count"):
+        frame_strip(r, 30.0, count=1)
+    with pytest.raises(ParameterError, match="q0_deg"):
+        frame_strip(r, (1.0, 2.0, 3.0))
