@@ -20,7 +20,9 @@ The chapter runs in the static HTML, offline.  Everything it shows comes from he
   once) and the scripts, all served from the book's own files (``_static/plotly.min.js`` is the
   copy of the pinned plotly package's bundle that Sphinx puts in the build).
 
-Nothing here draws or integrates anything itself; the numbers are granlib's.
+Nothing here integrates anything itself; the numbers are granlib's.  For print (the PDF, where
+no script runs) and for a browser without JavaScript, :func:`map_figure` and :func:`case_figure`
+draw the same grid with matplotlib: the map of stopping times and one of its cases.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ from .single import validate_impact as validate_single_impact
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
            "pack_curves", "unpack_curves",
            "single_model_js", "double_model_js", "model_js", "page_html", "section_html",
-           "paper_cases", "SECTIONS",
+           "paper_cases", "SECTIONS", "map_figure", "case_figure", "REGIME_COLOURS",
            "check_axis", "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
            "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE",
            "NOTEBOOK_PARAMETERS", "check_parameters"]
@@ -61,6 +63,10 @@ STOP_KINDS = {0: "turning point", 1: "rest", 2: "tip left the bed", 3: "t_max re
 
 #: Regimes of the double pendulum's events method, as codes for the page's timeline.
 REGIME_CODES = {"free": 0, "sliding z": 1, "sliding x": 2, "stick": 3}
+
+#: The regimes' colours in the page's timeline (``explore.js``) and in :func:`case_figure`.
+REGIME_COLOURS = {"free": "#d9d9d9", "sliding z": "#f28e2b", "sliding x": "#af7aa1",
+                  "stick": "#4e4e4e"}
 
 #: RK4 step (s) of the simulations run in the page.  Their stopping times agree with granlib's
 #: exact ones to about 1e-10 s on the default grids and to 6e-8 s or better over the sliders'
@@ -588,3 +594,112 @@ def paper_cases() -> dict:
     from . import reference
     return {"single": [(30.0, v) for v in sorted(reference.SINGLE_STOPPING_TIMES)],
             "double": [(v, v) for v in sorted(reference.DOUBLE_STOPPING_TIMES)]}
+
+
+# ------------------------------------------------------------------------------------------
+# still figures (matplotlib): the grid for print
+# ------------------------------------------------------------------------------------------
+
+def _grid_cell(grid: dict, dq10: float, dq20: float) -> tuple[int, int]:
+    """``(i, j)`` of the cell ``dq20 = grid["dq20"][i]``, ``dq10 = grid["dq10"][j]``."""
+    def index(axis, value, name):
+        hits = [k for k, v in enumerate(grid[axis]) if abs(v - value) < 1e-9]
+        if not hits:
+            raise ParameterError(f"{name} = {value!r} rad/s is not a rate of the grid "
+                                 f"({grid[axis][0]:g} to {grid[axis][-1]:g})")
+        return hits[0]
+
+    return index("dq20", dq20, "dq20"), index("dq10", dq10, "dq10")
+
+
+def map_figure(grid: dict, mark=None, paper=None):
+    """The page's map as a still figure: the double pendulum's exact stopping time over the
+    rates of a :func:`double_grid` (blank where a case has none), a square on the cell
+    ``mark = (dq10, dq20)`` and stars on the ``paper`` rate pairs that are cells of the grid.
+
+    Returns the matplotlib figure.
+    """
+    import matplotlib.pyplot as plt
+
+    t_stop = np.array([[np.nan if v is None else v for v in row] for row in grid["t_stop"]])
+    fig, ax = plt.subplots(figsize=(6.4, 5.0), layout="constrained")
+    if np.isfinite(t_stop).any():
+        mesh = ax.pcolormesh(grid["dq10"], grid["dq20"], t_stop, shading="nearest",
+                             cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label="stopping time, exact [s]")
+    on_grid = []
+    for a, b in paper or []:
+        try:
+            _grid_cell(grid, a, b)
+        except ParameterError:
+            continue
+        on_grid.append((a, b))
+    if on_grid:
+        ax.plot(*zip(*on_grid, strict=True), "*", color="#D55E00", mec="k", ms=13, ls="none",
+                label="the paper's cases")
+    if mark is not None:
+        i, j = _grid_cell(grid, *mark)
+        ax.plot([grid["dq10"][j]], [grid["dq20"][i]], "s", mfc="none", mec="white", mew=2,
+                ms=13, ls="none", label="the case drawn below")
+    if on_grid or mark is not None:
+        legend = ax.legend(frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.12),
+                           ncols=2)
+        if mark is not None:  # the white square, outlined on the white page
+            legend.legend_handles[-1].set_markeredgecolor("k")
+    ax.set_xlabel(r"$\dot q_{10}$ [rad/s]")
+    ax.set_ylabel(r"$\dot q_{20}$ [rad/s]")
+    ax.set_title(f"q10 = {grid['q10']:g} deg, q20 = {grid['q20']:g} deg", fontsize=10)
+    return fig
+
+
+def case_figure(grid: dict, dq10: float, dq20: float):
+    """One case of a :func:`double_grid` as a still figure: the angles and the rates against
+    time (the curves the grid stores, :func:`unpack_curves`, on the instants the page gives
+    them) and the regime timeline, in the page's colours (:data:`REGIME_COLOURS`).
+
+    Raises :class:`~granlib.params.ParameterError` if ``(dq10, dq20)`` is not a cell of the
+    grid or a cell without an impact.  Returns the matplotlib figure.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    i, j = _grid_cell(grid, dq10, dq20)
+    index = grid["curve"][i][j]
+    if index is None:
+        raise ParameterError(f"the cell dq10 = {dq10!r}, dq20 = {dq20!r} rad/s has no impact")
+    curves = unpack_curves(grid["curves"], grid["curve_count"], 4, grid["samples"])[index]
+    phases = grid["phases"][i][j]
+    end = phases[-1][0]  # the curves' last instant: the run's end, as in the page
+    t = np.linspace(0.0, end, grid["samples"])
+    fig = plt.figure(figsize=(7.5, 4.2), layout="constrained")
+    spec = fig.add_gridspec(2, 2, height_ratios=[5, 1])
+    ax_q = fig.add_subplot(spec[0, 0])
+    ax_dq = fig.add_subplot(spec[0, 1], sharex=ax_q)
+    ax_regime = fig.add_subplot(spec[1, :], sharex=ax_q)
+    for k, (name, style) in enumerate((("1", "-"), ("2", "--"))):
+        ax_q.plot(t, curves[k], style, color="C0", label=f"$q_{name}$")
+        ax_dq.plot(t, curves[2 + k], style, color="C3", label=rf"$\dot q_{name}$")
+    ax_q.set_ylabel("angle [deg]")
+    ax_dq.set_ylabel("angular velocity [rad/s]")
+    for ax in (ax_q, ax_dq):
+        ax.legend(frameon=False)
+        ax.set_xlabel("t [s]")
+    names = {code: name for name, code in REGIME_CODES.items()}
+    start = 0.0
+    for stop, code in phases:
+        ax_regime.broken_barh([(start, stop - start)], (0, 1),
+                              color=REGIME_COLOURS[names[code]])
+        start = stop
+    ax_regime.set_yticks([])
+    ax_regime.set_xlabel("t [s]")
+    ax_regime.set_xlim(0.0, end)
+    seen = [names[c] for c in dict.fromkeys(code for _, code in phases)]
+    ax_regime.legend(handles=[Patch(color=REGIME_COLOURS[n], label=n) for n in seen],
+                     frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.9),
+                     ncols=len(seen))
+    t_stop = grid["t_stop"][i][j]
+    stopped = "no stopping time" if t_stop is None else f"stopping time {t_stop:.6f} s"
+    fig.suptitle(f"q10 = {grid['q10']:g} deg, q20 = {grid['q20']:g} deg, "
+                 f"q10' = {dq10:g}, q20' = {dq20:g} rad/s: {stopped} "
+                 f"({STOP_KINDS[grid['stop'][i][j]]})", fontsize=10)
+    return fig

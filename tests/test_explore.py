@@ -63,9 +63,15 @@ def test_single_grid_in_processes_equals_one_process():
     assert explore.single_grid(*axes, jobs=2) == explore.single_grid(*axes, jobs=1)
 
 
-def test_double_grid_is_granlib():
-    # (-1, +3) lifts the tip at impact: a cell with no impact, not an error
-    grid = explore.double_grid([-5.0, -1.0], [-5.0, 3.0], samples=40, jobs=1)
+@pytest.fixture(scope="module")
+def small_grid():
+    """A 2 x 2 double-pendulum grid; (-1, +3) lifts the tip at impact: a cell with no
+    impact, not an error."""
+    return explore.double_grid([-5.0, -1.0], [-5.0, 3.0], samples=40, jobs=1)
+
+
+def test_double_grid_is_granlib(small_grid):
+    grid = small_grid
     assert grid["no_impact"] == [[False, False], [False, True]]
     assert grid["t_stop"][1][1] is None and grid["curve"][1][1] is None
     curves = explore.unpack_curves(grid["curves"], grid["curve_count"], 4, 40)
@@ -84,6 +90,61 @@ def test_double_grid_is_granlib():
             exact = [np.degrees(y[0]), np.degrees(y[1]), y[2], y[3]]
             for got, want in zip(curves[grid["curve"][i][j]], exact, strict=True):
                 assert np.max(np.abs(got - want)) <= np.ptp(want) / 131070 * (1 + 1e-9) + 1e-12
+
+
+def test_still_map_is_the_grid(small_grid):
+    import matplotlib.pyplot as plt
+
+    grid = small_grid
+    paper = explore.paper_cases()["double"]  # (-5, -5), (-3, -3), (-1, -1)
+    fig = explore.map_figure(grid, mark=(-5.0, -5.0), paper=paper)
+    ax = fig.axes[0]
+    shown = np.ma.filled(ax.collections[0].get_array(), np.nan).reshape(2, 2)
+    want = np.array([[np.nan if v is None else v for v in row] for row in grid["t_stop"]])
+    assert np.array_equal(shown, want, equal_nan=True)
+    stars, square = ax.lines
+    assert list(zip(stars.get_xdata(), stars.get_ydata(), strict=True)) == [(-5.0, -5.0)]
+    assert (square.get_xdata()[0], square.get_ydata()[0]) == (-5.0, -5.0)
+    plt.close(fig)
+    with pytest.raises(ParameterError, match="not a rate of the grid"):
+        explore.map_figure(grid, mark=(-4.0, -5.0))
+
+
+def test_still_case_is_the_grid_cell(small_grid):
+    import matplotlib.pyplot as plt
+
+    grid = small_grid
+    fig = explore.case_figure(grid, -1.0, -5.0)
+    ax_q, ax_dq, ax_regime = fig.axes[:3]
+    r = simulate_double(75.0, 45.0, -1.0, -5.0)
+    t = np.linspace(0.0, r.stopping_time, 40)
+    q1 = ax_q.lines[0]
+    assert np.allclose(q1.get_xdata(), t)
+    assert np.max(np.abs(q1.get_ydata() - np.degrees(r.sol(t)[0]))) < 1e-3  # 16 bits
+    assert np.max(np.abs(ax_dq.lines[1].get_ydata() - r.sol(t)[3])) < 1e-3
+    bars = ax_regime.collections
+    assert len(bars) == len(r.phases)
+    colours = [explore.REGIME_COLOURS[p.regime] for p in r.phases]
+    assert [matplotlib_colour(b.get_facecolor()[0]) for b in bars] == colours
+    assert f"{r.stopping_time:.6f} s" in fig.get_suptitle()
+    plt.close(fig)
+    with pytest.raises(ParameterError, match="no impact"):
+        explore.case_figure(grid, -1.0, 3.0)
+    with pytest.raises(ParameterError, match="not a rate of the grid"):
+        explore.case_figure(grid, -2.0, -5.0)
+
+
+def matplotlib_colour(rgba) -> str:
+    from matplotlib.colors import to_hex
+    return to_hex(rgba)
+
+
+def test_still_regime_colours_are_the_page_s():
+    js = (ROOT / "book" / "_static" / "explore.js").read_text()
+    block = re.search(r"const REGIMES = \[(.*?)\];", js, re.S).group(1)
+    page = dict(re.findall(r'\["([^"]+)", "(#[0-9a-f]{6})"\]', block))
+    assert page == explore.REGIME_COLOURS
+    assert set(page) == set(explore.REGIME_CODES)
 
 
 def test_packed_curves_restore_within_half_a_step():
