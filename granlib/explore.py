@@ -622,7 +622,7 @@ def map_figure(grid: dict, mark=None, paper=None):
     import matplotlib.pyplot as plt
 
     t_stop = np.array([[np.nan if v is None else v for v in row] for row in grid["t_stop"]])
-    fig, ax = plt.subplots(figsize=(6.4, 5.0), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7.0, 4.8), layout="constrained")
     if np.isfinite(t_stop).any():
         mesh = ax.pcolormesh(grid["dq10"], grid["dq20"], t_stop, shading="nearest",
                              cmap="viridis")
