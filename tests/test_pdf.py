@@ -5,6 +5,11 @@ LaTeX log is read for what TeX reports:
 
 * it is a proper document: a title page, a table of contents, every chapter of ``_toc.yml``
   by its title, the bibliography, the index;
+* the front page (the toc's root) opens the book under its own title, on the first page
+  after the contents, and runs under it; from there on no running header or footer names
+  the contents ("CONTENTS", the mark ``\\tableofcontents`` leaves);
+* the chapters whose figures are interactive in the HTML (Animation, Explore) embed still
+  images in print;
 * the numbers the book computes are in it (the stopping times glued by the two model
   chapters, six decimals) and the equations carry the HTML's numbers (1) ... (N), N the
   number of labelled equations of the sources;
@@ -38,6 +43,7 @@ LATEX = BUILD / "latex"
 PDF = LATEX / "granlib.pdf"
 LOG = LATEX / "granlib.log"
 TEX = LATEX / "granlib.tex"
+TOC = LATEX / "granlib.toc"
 PAGE_IMAGES = LATEX / "pages"
 REQUIRED = os.environ.get("GRANLIB_BUILT_TEST", "") not in ("", "0")
 
@@ -77,6 +83,52 @@ def page_count() -> int:
 
 def page_text(first: int, last: int) -> str:
     return run("pdftotext", "-f", str(first), "-l", str(last), str(PDF), "-")
+
+
+@cache
+def pages() -> list[str]:
+    """Each page's text (``pdftotext -layout``, which ends every page with a form feed)."""
+    return pdf_text(layout=True).split("\f")[:page_count()]
+
+
+def running_lines(page: str) -> tuple[str, str]:
+    """A page's first and last lines of text: its running header (on a chapter's opening
+    page, which has none, its first line) and its running footer; ``("", "")`` for a blank
+    page."""
+    lines = [line.strip() for line in page.splitlines() if line.strip()]
+    return (lines[0], lines[-1]) if lines else ("", "")
+
+
+def footer_number(footer: str) -> str | None:
+    """The page number a footer prints (``2   Chapter 1. ...``, ``... 3``, ``iv``)."""
+    match = (re.match(r"([ivxlc]+|\d+)(?=\s|$)", footer)
+             or re.search(r"(?<=\s)([ivxlc]+|\d+)$", footer))
+    return match.group(1) if match else None
+
+
+@cache
+def first_body_page() -> int:
+    """The physical number of the page numbered 1 (arabic): the first after the contents,
+    which are numbered i, ii, ..."""
+    for number, page in enumerate(pages(), start=1):
+        if footer_number(running_lines(page)[1]) == "1":
+            return number
+    raise AssertionError("no page of the PDF is numbered 1")
+
+
+def chapter_pages(title: str) -> range:
+    """The physical pages of the chapter titled ``title``, from the contents (``.toc``): from
+    its first page to the page before the next chapter or part."""
+    entries = re.findall(r"^\\contentsline \{(part|chapter)\}\{(.*)\}\{(\d+)\}\{[^}]*\}%?$",
+                         TOC.read_text(), re.M)
+    offset = first_body_page() - 1
+    starts = [(normalise(re.sub(r"\\numberline \{[^}]*\}|\\[a-zA-Z]+ ?(\{\})?", "", text)),
+               int(page) + offset) for _, text, page in entries]
+    for k, (text, start) in enumerate(starts):
+        if text == normalise(title):
+            end = starts[k + 1][1] if k + 1 < len(starts) else page_count() + 1
+            return range(start, end)
+    raise AssertionError(f"chapter {title!r} not in {TOC}")
 
 
 def source_title(docname: str) -> str:
@@ -144,8 +196,8 @@ def test_every_chapter_by_its_title(docname):
 
 
 def test_front_page_text_opens_the_book():
-    """The root page's title gives way to the book's (sphinx-jupyterbook-latex); its text
-    opens the book, before Part I."""
+    """The root page's text opens the book, before Part I (under its own title: see
+    :func:`test_front_page_opens_under_its_own_title`)."""
     root = _toc_pages()[0]
     first = next(p for p in (ROOT / f"{root}.md").read_text().split("\n\n")[1:]
                  if p.strip() and not p.startswith(("#", "`", ":", "|")))
@@ -153,6 +205,47 @@ def test_front_page_text_opens_the_book():
     text = normalise(pdf_text())
     assert opening in text, f"{root}: {opening!r} not in the PDF"
     assert "how to cite" in text and "@software{granlib," in text
+
+
+def test_front_page_opens_under_its_own_title():
+    """The first page after the contents starts with the root page's title, which the
+    contents list too (Sphinx's writer takes it for the document's title and drops it;
+    book/_ext/granlib_book.py sets it as an unnumbered chapter)."""
+    title = normalise(source_title(_toc_pages()[0]))
+    first = first_body_page()
+    opening = normalise(pages()[first - 1]).strip()
+    assert opening.startswith(title), (
+        f"page {first}, the first after the contents, opens with {opening[:80]!r}, "
+        f"not the front page's title {title!r}")
+    assert title in normalise(page_text(1, first - 1)), "the contents do not list the front page"
+
+
+def test_running_marks_after_the_contents_name_the_chapter():
+    """No page after the contents runs under the contents' mark; the front page's own pages
+    run under its title."""
+    first = first_body_page()
+    under_contents = [number for number, page in enumerate(pages(), start=1)
+                      if number >= first and any(
+                          re.search(r"\bcontents\b", line, re.I) for line in running_lines(page))]
+    assert not under_contents, (
+        f"pages after the contents (from page {first}) with 'CONTENTS' in their running "
+        f"header or footer: {under_contents}")
+    title = normalise(source_title(_toc_pages()[0]))
+    footer = running_lines(pages()[first])[1]  # the front page's second page
+    assert title in normalise(footer), f"page {first + 1}: footer {footer!r} names not {title!r}"
+
+
+@pytest.mark.parametrize("docname", ["notebooks/animation", "notebooks/explore"])
+def test_interactive_chapters_embed_still_images(docname):
+    """The chapters whose figures are interactive in the HTML show still images in print:
+    as many as the page pastes (the frame strips; the map and one case)."""
+    expected = expected_figures(docname)
+    assert expected >= 2, f"{docname}: {expected} figures pasted, still figures expected"
+    span = chapter_pages(source_title(docname))
+    rows = [line.split() for line in run("pdfimages", "-list", str(PDF)).splitlines()[2:]]
+    images = sum(1 for row in rows if len(row) > 2 and row[2] == "image" and int(row[0]) in span)
+    assert images == expected, (
+        f"{docname} (pages {span.start}-{span.stop - 1}): {images} images, {expected} pasted")
 
 
 def test_bibliography_and_indices():
@@ -257,6 +350,18 @@ def test_tex_problems_caught():
     assert problems["overfull"] == [(24.45496, "in alignment at lines 4098--4126")]
     assert tex_problems("Overfull \\vbox (1pt too high)\n") == {
         "errors": [], "unresolved": [], "overfull": []}
+
+
+def test_running_lines_and_page_numbers_read():
+    page = ("granlib: a kinematic chain\n\n  text\n  2          Chapter 1. The bed\n")
+    assert running_lines(page) == ("granlib: a kinematic chain", "2          Chapter 1. The bed")
+    assert running_lines("\n  \n") == ("", "")
+    assert footer_number("2          Chapter 1. The bed") == "2"
+    assert footer_number("1.2. Symbols and units          7") == "7"
+    assert footer_number("iv") == "iv"
+    assert footer_number("CONTENTS                 i") == "i"
+    assert footer_number("Dec 19, 2026") == "2026"
+    assert footer_number("A kinematic chain plunging into sand") is None
 
 
 def test_source_titles_read():
