@@ -3,7 +3,9 @@
 Each frame draws the links, the bed surface and the bed below it, the immersed part of the
 striking link, the point E and the resistance force at E as an arrow.  Positions come from the
 solution's dense output and the generated kinematics; the force from the model's own
-``force_along`` functions.  Nothing here computes physics of its own.
+``force_along`` functions.  Nothing here computes physics of its own.  :func:`frame_strip` is
+the still version for print (the PDF shows no animation): frames of the same drawing side by
+side, at the same scale.
 """
 
 from __future__ import annotations
