@@ -14,7 +14,7 @@ import numpy as np
 
 __all__ = ["PAPER_STYLES", "BOOK_RC", "use_book_style", "style", "time_series",
            "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome",
-           "STOP_KIND_WORDS", "stop_kind_words", "COEFFICIENT_LABELS", "write_data", "data_link"]
+           "STOP_KIND_WORDS", "stop_kind_words", "coefficient_label", "write_data", "data_link"]
 
 #: Font sizes of the book's figures.  A figure up to 11 in wide is shown in the book's column
 #: (about 690 px at a 1280 px window) at about 0.87 of its 100-dpi size, so 12 pt tick labels
@@ -124,15 +124,24 @@ STOP_KIND_WORDS = {"rest": "the bed can hold it there",
                    "turning point": "a turning point, from which it swings back"}
 
 
-#: The coefficients of the force law as the paper writes them (Eqs. 1-4), in TeX: for
-#: matplotlib's mathtext (tick labels, legends) and for the book's Markdown tables and prose
-#: (``$...$`` is MyST math); never "eta_h" or "η_h" spelt out.
-COEFFICIENT_LABELS = {"beta": r"$\beta$", "eta_h": r"$\eta_h$",
+# The coefficients of the force law as the paper writes them, in TeX (coefficient_label)
+_COEFFICIENT_LABELS = {"beta": r"$\beta$", "eta_h": r"$\eta_h$",
                       "eta_v_plunge": r"$\eta_v$, plunging",
                       "lambda_plunge": r"$\lambda$, plunging",
                       "eta_v_withdraw": r"$\eta_v$, withdrawing",
                       "lambda_withdraw": r"$\lambda$, withdrawing",
                       "rho": r"$\rho$"}
+
+
+def coefficient_label(name: str) -> str:
+    """A coefficient of the force law (Eqs. 1-4) as the paper writes it, in TeX.
+
+    For matplotlib's mathtext (tick labels, legends) and for the book's Markdown tables and
+    prose (``$...$`` is MyST math), so that no page spells out "eta_h".  ``name`` is a field of
+    :class:`granlib.params.ResistanceCoefficients` or ``"rho"``; another name is returned as
+    it is.
+    """
+    return _COEFFICIENT_LABELS.get(name, name)
 
 
 def write_data(name: str, header, rows, folder="_data") -> str:

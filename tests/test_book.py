@@ -113,6 +113,7 @@ EXPECTED_TABLES = {
     "notebooks/chains": 4,  # the chains; equal links; the striking link kept; energy per term
     "notebooks/conclusion": 1,  # the answer, case by case
     "book/rerun": 2,  # parameters of the two model chapters
+    "book/glossary": 2,  # the run statuses: the paper's stop, and a run followed to rest
     "book/references": 0,
     "book/api/index": 1,  # the package's top-level names
     "book/api/params": 0,
