@@ -1,0 +1,703 @@
+"""The parameters of every re-runnable chapter, from one source.
+
+Each chapter of the book that computes something is a notebook in ``notebooks/`` whose cell
+tagged ``parameters`` holds every value a re-run may change (papermill overrides them,
+``python -m granlib rerun`` too).  :data:`CHAPTERS` describes, for each such chapter, each of
+those parameters: its name, type, default, allowed range, unit and meaning.  The same records
+check a value, so that
+
+* the notebook's validation cell (the cell after ``parameters``) calls :func:`validate`,
+* ``python -m granlib rerun`` calls it before papermill starts, and
+* the book's page on re-running (``book/rerun.md``) shows the tables of :func:`table_rows`,
+  generated at build time,
+
+and none of the three can disagree with the others.  A check is in two steps: every
+parameter alone (its type and range, one line naming it), then the checks that need several
+of them or the model, which are the library's own (:func:`granlib.cases.validate_case`,
+:func:`granlib.params.validate_notebook_parameters`, :func:`granlib.chain_study.check_parameters`,
+:func:`granlib.explore.check_parameters`): what a chapter accepts, its calls into granlib run.
+
+Examples
+--------
+>>> from granlib.chapter_params import validate, defaults
+>>> p = validate("energy", defaults("energy") | {"single_cases": [-2]})
+>>> p["single_cases"]
+[-2.0]
+>>> validate("energy", defaults("energy") | {"t_max": 0.0})
+Traceback (most recent call last):
+...
+granlib.params.ParameterError: t_max must be in (0, 100] s (got 0.0)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from .params import (
+    COEFFICIENT_RANGE,
+    PHYSICAL_RANGE,
+    ParameterError,
+    check_count,
+    check_number,
+)
+
+__all__ = ["Parameter", "Chapter", "CHAPTERS", "chapter", "names", "defaults", "validate",
+           "table_rows", "TABLE_COLUMNS"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a chapter's ``parameters`` cell.
+
+    Attributes
+    ----------
+    name : str
+        The variable's name in the cell.
+    type : str
+        Its type in words (``"float"``, ``"list of float"``, ...), as a reader writes it in
+        YAML (``-y``) or with ``-p``.
+    default : object
+        The value the cell holds (the book's).
+    allowed : str
+        The allowed values or range, in words.
+    unit : str
+        The unit of the value (of each entry of a list), ``""`` for none.
+    meaning : str
+        What the value is, in one line.
+    check : callable
+        ``check(name, value) -> value``: the value normalised, or
+        :class:`~granlib.params.ParameterError` naming ``name`` and :attr:`allowed`.
+    """
+
+    name: str
+    type: str
+    default: object
+    allowed: str
+    unit: str
+    meaning: str
+    check: Callable
+
+
+@dataclass(frozen=True)
+class Chapter:
+    """A re-runnable chapter: its notebook (``notebooks/<name>.ipynb``), its parameters and
+    the checks that need several of them (``joint(values) -> values``, after each parameter
+    was checked alone)."""
+
+    name: str
+    title: str
+    parameters: tuple
+    joint: Callable | None = None
+
+
+# -- the checks of one value -----------------------------------------------------------------
+# Each maker returns (type in words, allowed values in words, check); the words are what the
+# tables print and the check's message repeats them, so a reader sees one range everywhere.
+
+def _interval(low, high, open_low, open_high):
+    return (f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}")
+
+
+def _with_unit(text, unit):
+    return f"{text} {unit}" if unit else text
+
+
+def real(low, high, *, open_low=False, open_high=False, unit=""):
+    """A finite number (int or float, not a bool) in the interval, returned as a float."""
+    allowed = _interval(low, high, open_low, open_high)
+
+    def check(name, value):
+        v = check_number(name, value)
+        inside = (low < v if open_low else low <= v) and (v < high if open_high else v <= high)
+        if not inside:
+            raise ParameterError(f"{name} must be in {_with_unit(allowed, unit)} (got {value!r})")
+        return v
+
+    return "float", allowed, check
+
+
+def integer(low, high):
+    """An integer (not a bool) in [low, high]."""
+    def check(name, value):
+        return check_count(name, value, low, high)
+
+    return "int", f"[{low}, {high}]", check
+
+
+def choice(options):
+    """One of the strings ``options``."""
+    options = tuple(options)
+    allowed = ", ".join(f'"{o}"' for o in options)
+
+    def check(name, value):
+        if not isinstance(value, str) or value not in options:
+            raise ParameterError(f"{name} must be one of {allowed} (got {value!r})")
+        return value
+
+    return "str", allowed, check
+
+
+def _sequence(name, value, what, lowest, highest):
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        raise ParameterError(f"{name} must be {what} (got {value!r})")
+    if not lowest <= len(value) <= highest:
+        count = f"{lowest}" if lowest == highest else f"{lowest} to {highest}"
+        raise ParameterError(f"{name} must hold {count} values (got {len(value)})")
+    return list(value)
+
+
+def list_of(item, lowest=1, highest=1000, sort=None):
+    """A list of ``lowest`` to ``highest`` values, each checked by ``item`` (a maker's
+    result); ``sort`` "ascending" or "descending" returns it sorted."""
+    item_type, item_allowed, item_check = item
+    allowed = f"{lowest} to {highest} values, each in {item_allowed}" if lowest != highest \
+        else f"{lowest} values, each in {item_allowed}"
+
+    def check(name, value):
+        values = _sequence(name, value, f"a list of {item_type}", lowest, highest)
+        out = [item_check(f"{name}[{i}]", v) for i, v in enumerate(values)]
+        if sort is not None:
+            out.sort(reverse=sort == "descending")
+        return out
+
+    return f"list of {item_type}", allowed, check
+
+
+def pair(item):
+    """Exactly two values ``[a, b]``, each checked by ``item``."""
+    item_type, item_allowed, item_check = item
+
+    def check(name, value):
+        values = _sequence(name, value, f"a pair [{item_type}, {item_type}]", 2, 2)
+        return [item_check(f"{name}[{i}]", v) for i, v in enumerate(values)]
+
+    return f"[{item_type}, {item_type}]", f"each in {item_allowed}", check
+
+
+def list_of_pairs(item, lowest=1, highest=1000):
+    """A list of pairs ``[a, b]`` (the double pendulum's impact rates)."""
+    item_type, item_allowed, item_check = item
+
+    def check(name, value):
+        values = _sequence(name, value, f"a list of [{item_type}, {item_type}] pairs", lowest,
+                           highest)
+        out = []
+        for i, v in enumerate(values):
+            if isinstance(v, (str, bytes)) or not isinstance(v, (list, tuple)) or len(v) != 2:
+                raise ParameterError(f"{name}[{i}] must be a pair [{item_type}, {item_type}] "
+                                     f"(got {v!r})")
+            out.append([item_check(f"{name}[{i}][{j}]", x) for j, x in enumerate(v)])
+        return out
+
+    return (f"list of [{item_type}, {item_type}]",
+            f"{lowest} to {highest} pairs, each entry in {item_allowed}", check)
+
+
+def mapping(keys, value_check=None, what="a name"):
+    """A dict whose keys are among ``keys`` (each value checked by ``value_check(key)``, a
+    function of the key returning a maker's result, when given)."""
+    keys = tuple(keys)
+
+    def check(name, value):
+        if not isinstance(value, dict):
+            raise ParameterError(f"{name} must be a dict of {what} -> value (got {value!r})")
+        out = {}
+        for k, v in value.items():
+            if k not in keys:
+                raise ParameterError(f"{name}: {k!r} is not one of {', '.join(keys)}")
+            out[k] = value_check(k)[2](f"{name}[{k!r}]", v) if value_check else v
+        return out
+
+    return "dict", "keys among " + ", ".join(keys), check
+
+
+def axis():
+    """A sweep axis as :func:`granlib.sweep.parse_axis` reads it, returned as given."""
+    def check(name, value):
+        from .sweep import parse_axis
+
+        parse_axis(name, value)
+        return value
+
+    return "str", "a value, a comma list or START:STOP:N", check
+
+
+def power_of_two(low, high):
+    """A power of two in [low, high] (:func:`granlib.uncertainty.check_n_base`)."""
+    def check(name, value):
+        from .uncertainty import check_n_base
+
+        return check_n_base(value)
+
+    return "int", f"a power of two in [{low}, {high}]", check
+
+
+def folder_or_none():
+    """A folder's path (a non-empty string) or None."""
+    def check(name, value):
+        if value is not None and not (isinstance(value, str) and value.strip()):
+            raise ParameterError(f"{name} must be a folder's path or None (got {value!r})")
+        return value
+
+    return "str or None", "a folder (relative to notebooks/) or None", check
+
+
+def _p(name, spec, default, unit, meaning):
+    type_, allowed, check = spec
+    return Parameter(name, type_, default, allowed, unit, meaning, check)
+
+
+def _physical(name):
+    lower, upper = PHYSICAL_RANGE[name]
+    return real(lower, upper, unit=_UNITS[name])
+
+
+_UNITS = {"m": "kg", "m1": "kg", "m2": "kg", "L": "m", "L1": "m", "L2": "m", "d_c": "m",
+          "rho": "kg/m^3", "g": "m/s^2"}
+
+
+# -- the library's constants, named once here --------------------------------------------------
+
+def _constants():
+    from . import chain_study, explore, uncertainty
+    from .chain import ALL_METHODS
+    from .codegen import MAX_LINKS
+    from .double import DQ_MAX, RK4_MAX_STEP
+    from .double import METHODS as DOUBLE_METHODS
+    from .single import EULER_MAX_STEP
+    from .single import METHODS as SINGLE_METHODS
+
+    return dict(
+        angle=real(0.0, 90.0, open_low=True, open_high=True, unit="deg"),
+        single_rate=real(-1000.0, 0.0, unit="rad/s"),
+        double_rate=real(-DQ_MAX, DQ_MAX, unit="rad/s"),
+        t_max=real(0.0, 100.0, open_low=True, unit="s"),
+        single_methods=SINGLE_METHODS, double_methods=DOUBLE_METHODS,
+        euler_max_step=EULER_MAX_STEP, rk4_max_step=RK4_MAX_STEP,
+        chain_methods=ALL_METHODS, max_links=MAX_LINKS,
+        max_tip_speed=chain_study.MAX_TIP_SPEED, explore=explore, uq=uncertainty)
+
+
+# -- the joint checks: the library's own -------------------------------------------------------
+
+def _model_notebook(kind):
+    def joint(values):
+        from .params import validate_notebook_parameters
+
+        return validate_notebook_parameters(kind, values)
+
+    return joint
+
+
+def _chains(values):
+    from .chain_study import check_parameters
+
+    return check_parameters(values)
+
+
+def _explore(values):
+    from .explore import check_parameters
+
+    return check_parameters(values)
+
+
+class _Naming:
+    """``with _Naming("single_cases[2]"):`` -- a ParameterError raised inside (by the
+    library, which names its own inputs, ``dq0``) names the chapter's parameter first."""
+
+    def __init__(self, name):
+        self.name = name
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        if kind is ParameterError:
+            raise ParameterError(f"{self.name}: {exc}") from None
+        return False
+
+
+def _single(dq0, **more):
+    return {"q0": 30.0, "dq0": dq0, **more}
+
+
+def _double(rates, **more):
+    return {"q10": 75.0, "q20": 45.0, "dq10": rates[0], "dq20": rates[1], **more}
+
+
+def _animation(values):
+    from .cases import validate_case
+
+    with _Naming("single_rate"):
+        validate_case("single", _single(values["single_rate"]))
+    with _Naming("double_rates"):
+        validate_case("double", _double(values["double_rates"]))
+    return values
+
+
+def _energy(values):
+    from .cases import validate_case
+
+    for i, v in enumerate(values["single_cases"]):
+        with _Naming(f"single_cases[{i}]"):
+            validate_case("single", _single(v, t_max=values["t_max"]))
+    for i, rates in enumerate(values["double_cases"]):
+        with _Naming(f"double_cases[{i}]"):
+            validate_case("double", _double(rates, t_max=values["t_max"]))
+    return values
+
+
+def _rest(values):
+    from .cases import validate_case
+
+    common = {"t_max": values["t_max"], **values["coefficients"]}
+    for i, v in enumerate(values["impact_velocities"]):
+        with _Naming(f"impact_velocities[{i}]"):
+            validate_case("single", {"q0": values["q0_deg"], "dq0": v, **common},
+                          until_rest=True)
+    for i, (a, b) in enumerate(values["double_cases"]):
+        with _Naming(f"double_cases[{i}]"):
+            validate_case("double", {"q10": values["q10_deg"], "q20": values["q20_deg"],
+                                     "dq10": a, "dq20": b, **common}, until_rest=True)
+    return values
+
+
+def _sensitivity(values):
+    from .cases import validate_case
+
+    for kind in ("single", "double"):
+        with _Naming(f"{kind}_case"):
+            validate_case(kind, values[f"{kind}_case"])
+    return values
+
+
+#: The sweeps chapter's axes: (model, {input: parameter holding its axis}, fixed parameter).
+_SWEEP_AXES = (("single", {"q0": "single_angles", "dq0": "single_rates"}, "single_fixed"),
+               ("double", {"dq10": "double_rates_1", "dq20": "double_rates_2"},
+                "double_fixed"))
+
+
+def _sweeps(values):
+    from .sweep import grid
+
+    for kind, axes, fixed in _SWEEP_AXES:
+        for name in values[fixed]:
+            if name in axes:
+                raise ParameterError(f"{fixed}: {name!r} is an axis of this chapter (set it "
+                                     f"with {axes[name]})")
+        # the grid as the chapter builds it: known inputs, at most granlib.sweep.MAX_CASES
+        # cases (a combination granlib rejects is listed by the chapter, not refused here)
+        with _Naming(f"{', '.join(axes.values())}, {fixed}"):
+            grid(kind, {**values[fixed], **{n: values[p] for n, p in axes.items()}})
+    return values
+
+
+def _uncertainty(values):
+    from .uncertainty import factors
+
+    with _Naming("rel_range, distribution"):
+        factors("single", rel_range=values["rel_range"], distribution=values["distribution"])
+    return values
+
+
+def _inputs(kind):
+    from .cases import INPUTS
+
+    return tuple(INPUTS[kind])
+
+
+def _input_value(name):
+    """The check of one case input (a fixed input of a sweep, an entry of a case dict): the
+    angle, rate and physical ranges; the rest (steps, coefficients) any finite number, the
+    library's own check then bounds it."""
+    if name in PHYSICAL_RANGE:
+        return _physical(name)
+    if name in COEFFICIENT_RANGE:
+        return real(*COEFFICIENT_RANGE[name])
+    return "float", "a finite number", lambda n, v: check_number(n, v)
+
+
+def _chapters():
+    c = _constants()
+    ex, uq = c["explore"], c["uq"]
+    coefficient = {k: real(*COEFFICIENT_RANGE[k]) for k in COEFFICIENT_RANGE}
+    chapters = [
+        Chapter("single_pendulum", "The single pendulum", (
+            _p("q0_deg", c["angle"], 30.0, "deg", "impact angle from the vertical"),
+            _p("impact_velocities", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
+               "impact angular velocities q0' (towards the bed), one run each"),
+            _p("m", _physical("m"), 10.0, "kg", "mass of the rod"),
+            _p("L", _physical("L"), 0.5, "m", "length of the rod"),
+            _p("d_c", _physical("d_c"), 0.0254, "m", "diameter of the rod"),
+            _p("rho", _physical("rho"), 2460.0, "kg/m^3", "density of the bed"),
+            _p("g", _physical("g"), 9.8, "m/s^2", "gravity"),
+            _p("method", choice(c["single_methods"]), "events", "",
+               '"events" (exact) or "euler" (the paper\'s method)'),
+            _p("step", real(0.0, c["euler_max_step"], open_low=True, unit="s"), 2e-5, "s",
+               "fixed step of euler, which the chapter always runs beside the chosen method "
+               "(at least t_max / 1e8)"),
+            _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
+        ), _model_notebook("single")),
+        Chapter("double_pendulum", "The double pendulum", (
+            _p("q10_deg", c["angle"], 75.0, "deg", "impact angle of link 1"),
+            _p("q20_deg", c["angle"], 45.0, "deg", "impact angle of link 2"),
+            _p("impact_velocities", list_of_pairs(c["double_rate"]),
+               [[-5.0, -5.0], [-3.0, -3.0], [-1.0, -1.0]], "rad/s",
+               "pairs [q10', q20'] of impact angular velocities (moving the tip into the "
+               "bed), one run each"),
+            _p("m1", _physical("m1"), 1.0, "kg", "mass of link 1"),
+            _p("m2", _physical("m2"), 1.0, "kg", "mass of link 2"),
+            _p("L1", _physical("L1"), 0.3, "m", "length of link 1"),
+            _p("L2", _physical("L2"), 0.5, "m", "length of link 2"),
+            _p("d_c", _physical("d_c"), 0.0254, "m", "diameter of link 2"),
+            _p("rho", _physical("rho"), 2460.0, "kg/m^3", "density of the bed"),
+            _p("g", _physical("g"), 9.8, "m/s^2", "gravity"),
+            _p("method", choice(c["double_methods"]), "events", "",
+               '"events" (exact), "heun" (the paper\'s method: every printed digit) or "rk4" '
+               "(the method the paper's code names)"),
+            _p("step", real(0.0, c["rk4_max_step"], open_low=True, unit="s"), 1e-6, "s",
+               "fixed step of heun and rk4, which the chapter always runs (at least "
+               "t_max / 1e8)"),
+            _p("t_max", c["t_max"], 1.0, "s", "time limit of every run"),
+        ), _model_notebook("double")),
+        Chapter("rest", "Beyond the stopping time: rest", (
+            _p("q0_deg", c["angle"], 30.0, "deg", "impact angle of the single pendulum"),
+            _p("impact_velocities", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
+               "impact angular velocities of the single pendulum"),
+            _p("q10_deg", c["angle"], 75.0, "deg", "impact angle of the double pendulum's "
+               "link 1"),
+            _p("q20_deg", c["angle"], 45.0, "deg", "impact angle of its link 2"),
+            _p("double_cases", list_of_pairs(c["double_rate"]),
+               [[-5.0, -5.0], [-3.0, -3.0], [-1.0, -1.0]], "rad/s",
+               "pairs [q10', q20'] of the double pendulum's impact rates"),
+            _p("t_max", c["t_max"], 20.0, "s", "time limit of every run (rest may come late)"),
+            _p("coefficients", mapping(COEFFICIENT_RANGE, coefficient.get, "coefficient"), {},
+               "", "coefficients overriding the paper's, e.g. {beta: 2000.0}"),
+        ), _rest),
+        Chapter("convergence", "Convergence of the fixed-step methods", (
+            _p("single_steps", list_of(real(0.0, c["euler_max_step"], open_low=True),
+                                       sort="descending"),
+               [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6], "s",
+               "Euler steps of the single pendulum"),
+            _p("double_steps", list_of(real(0.0, c["rk4_max_step"], open_low=True),
+                                       sort="descending"),
+               [1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7], "s",
+               "steps of the double pendulum's fixed-step methods"),
+            _p("double_methods", list_of(choice(m for m in c["double_methods"]
+                                                if m != "events"), 1, 2),
+               ["heun", "rk4"], "", "the double pendulum's fixed-step methods to compare"),
+            _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
+        )),
+        Chapter("energy", "Where the energy goes", (
+            _p("single_cases", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
+               "impact angular velocities of the single pendulum (q0 = 30 deg)"),
+            _p("double_cases", list_of_pairs(c["double_rate"]),
+               [[-5.0, -5.0], [-3.0, -3.0], [-1.0, -1.0]], "rad/s",
+               "pairs [q10', q20'] of the double pendulum (q10 = 75, q20 = 45 deg)"),
+            _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
+        ), _energy),
+        Chapter("sweeps", "Sweeps of the impact conditions", (
+            _p("single_rates", axis(), "-5:0:200", "rad/s",
+               "impact angular velocities q0' of the single pendulum's curves"),
+            _p("single_angles", axis(), "20,30,45,60", "deg", "impact angles q0, one curve "
+               "each"),
+            _p("double_rates_1", axis(), "-6:-0.5:12", "rad/s",
+               "q10' axis of the double pendulum's map"),
+            _p("double_rates_2", axis(), "-6:0:12", "rad/s",
+               "q20' axis of the double pendulum's map"),
+            _p("single_fixed", mapping(_inputs("single"), _input_value, "input name"), {}, "",
+               'further single-pendulum inputs held fixed, e.g. {t_max: 1.0}'),
+            _p("double_fixed", mapping(_inputs("double"), _input_value, "input name"), {}, "",
+               "further double-pendulum inputs held fixed"),
+        ), _sweeps),
+        Chapter("sensitivity", "Sensitivity to the coefficients", (
+            _p("spread", real(0.0, 0.9, open_low=True), 0.2, "",
+               "relative change of each coefficient for the tornado bars"),
+            _p("single_case", mapping(_inputs("single"), _input_value, "input name"),
+               {"dq0": -3.0}, "", "the single pendulum's case (inputs of the single command)"),
+            _p("double_case", mapping(_inputs("double"), _input_value, "input name"),
+               {"dq10": -5.0, "dq20": -5.0}, "",
+               "the double pendulum's case (inputs of the double command)"),
+        ), _sensitivity),
+        Chapter("uncertainty", "Uncertainty of the stopping time", (
+            _p("n_base", power_of_two(uq.MIN_N_BASE, uq.MAX_N_BASE), 1024, "",
+               "base samples of Saltelli's sample (n_base * 8 runs per impact)"),
+            _p("rel_range", real(0.0, uq.MAX_RANGE, open_low=True), 0.3, "",
+               "relative range r of every coefficient around the paper's value"),
+            _p("distribution", choice(uq.DISTRIBUTIONS), "uniform", "",
+               "law of each coefficient's multiplier"),
+            _p("seed", integer(0, 2**32 - 1), 0, "", "seed of the scrambled Sobol' sequence"),
+            _p("jobs", integer(1, 64), 2, "", "worker processes"),
+            _p("cache_dir", folder_or_none(), "../_build/uncertainty", "",
+               "where the runs are kept for the next execution (reused only for the same "
+               "inputs and model code)"),
+        ), _uncertainty),
+        Chapter("animation", "Animations", (
+            _p("single_rate", c["single_rate"], -3.0, "rad/s",
+               "impact angular velocity of the single pendulum (q0 = 30 deg)"),
+            _p("double_rates", pair(c["double_rate"]), [-5.0, -5.0], "rad/s",
+               "impact rates [q10', q20'] of the double pendulum (q10 = 75, q20 = 45 deg)"),
+            _p("frames", integer(2, 500), 50, "", "frames of each animation"),
+        ), _animation),
+        Chapter("explore", "Explore", tuple(
+            _p(name, spec, default, unit, meaning)
+            for name, spec, default, unit, meaning in _explore_parameters(ex))
+            , _explore),
+        Chapter("chains", "Longer chains", (
+            _p("n_links", list_of(integer(1, c["max_links"]), 1, c["max_links"]),
+               [1, 2, 3, 4, 5, 6], "", "numbers of links (each once)"),
+            _p("total_mass", _physical("m"), 2.0, "kg", "total mass of every chain "
+               "(each link at least 1e-6 kg)"),
+            _p("total_length", _physical("L"), 0.8, "m", "total length of every chain "
+               "(each link at least 1e-4 m)"),
+            _p("q0_deg", list_of(c["angle"], 2, 100), [75.0, 45.0], "deg",
+               "impact angles spread over the links, pivot end first"),
+            _p("impact_velocities", list_of(real(0.0, c["max_tip_speed"], open_low=True), 1,
+                                            100),
+               [1.0, 2.0, 3.0, 4.0, 5.0], "m/s", "tip speeds at impact, one run each"),
+            _p("method", choice(c["chain_methods"]), "events", "",
+               "events (exact), euler, heun or rk4 (one link: events or euler)"),
+            _p("t_max", c["t_max"], 1.5, "s", "time limit of every run"),
+        ), _chains),
+    ]
+    return {ch.name: ch for ch in chapters}
+
+
+def _explore_parameters(ex):
+    """The Explore chapter's parameters, from :data:`granlib.explore.NOTEBOOK_PARAMETERS`
+    (its kinds and ranges) with their defaults and meanings."""
+    meaning = {
+        "single_q0_range": ([10.0, 70.0], "impact angles q0 of the single pendulum's grid, "
+                                          "[start, stop]"),
+        "single_q0_count": (7, "points of that axis"),
+        "single_rate_range": ([-6.0, -0.1], "impact rates q0' of the grid, [start, stop]"),
+        "single_rate_count": (60, "points of that axis"),
+        "double_rate_range": ([-7.0, -1.0], "impact rates q10', q20' of the double "
+                                            "pendulum's grid, [start, stop]"),
+        "double_rate_count": (25, "points of that axis"),
+        "double_q10": (75.0, "impact angle q10 of the double pendulum"),
+        "double_q20": (45.0, "impact angle q20 of the double pendulum"),
+        "curve_samples": (80, "instants at which the double pendulum's curves are stored"),
+        "jobs": (2, "worker processes for the grids (at most the machine's cores)"),
+    }
+    for name, (kind, (low, high), unit) in ex.NOTEBOOK_PARAMETERS.items():
+        default, text = meaning[name]
+        if kind == "axis":
+            spec = pair(real(low, high, unit=unit))
+            spec = ("[float, float]", f"start < stop, each in [{low:g}, {high:g}]", spec[2])
+        elif kind == "angle":
+            spec = real(low, high, unit=unit)
+        else:
+            spec = integer(low, high)
+        yield name, spec, default, unit, text
+
+
+_CACHE: dict = {}
+
+
+def _all() -> dict:
+    if not _CACHE:
+        _CACHE.update(_chapters())
+    return _CACHE
+
+
+def __getattr__(name):
+    # CHAPTERS is built on first use: it reads constants of modules (chain_study, explore)
+    # that a notebook validating another chapter need not import
+    if name == "CHAPTERS":
+        return _all()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def chapter(name: str) -> Chapter:
+    """The :class:`Chapter` of the notebook ``notebooks/<name>.ipynb``.
+
+    Raises
+    ------
+    ParameterError
+        If that chapter has no parameters to re-run with (one line naming those that have).
+    """
+    chapters = _all()
+    if not isinstance(name, str) or name not in chapters:
+        raise ParameterError(f"chapter must be one of {', '.join(sorted(chapters))} "
+                             f"(got {name!r})")
+    return chapters[name]
+
+
+def names(name: str) -> tuple:
+    """The parameter names of a chapter, in the order of its ``parameters`` cell."""
+    return tuple(p.name for p in chapter(name).parameters)
+
+
+def defaults(name: str) -> dict:
+    """The defaults of a chapter's parameters (copies: a caller may change them)."""
+    import copy
+
+    return {p.name: copy.deepcopy(p.default) for p in chapter(name).parameters}
+
+
+def validate(name: str, values: dict) -> dict:
+    """Check a chapter's parameters and return them normalised.
+
+    Parameters
+    ----------
+    name : str
+        The chapter: its notebook's name without ``.ipynb`` (``"single_pendulum"``, ...).
+    values : dict
+        Every parameter of the chapter (its ``parameters`` cell's values, overridden by a
+        re-run's).  Numbers may be ints where floats are expected; lists may be tuples.
+
+    Returns
+    -------
+    dict
+        The values normalised (floats, lists; steps sorted as the chapter uses them), in the
+        order of the ``parameters`` cell.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the first unknown, missing or bad parameter and its allowed range.
+    """
+    ch = chapter(name)
+    if not isinstance(values, dict):
+        raise ParameterError(f"values must be a dict of parameter name -> value (got "
+                             f"{values!r})")
+    known = [p.name for p in ch.parameters]
+    unknown = sorted(set(values) - set(known), key=str)
+    if unknown:
+        raise ParameterError(f"unknown parameter {unknown[0]!r}; the {name} chapter takes "
+                             f"{', '.join(known)}")
+    missing = [n for n in known if n not in values]
+    if missing:
+        raise ParameterError(f"parameter {missing[0]!r} is missing")
+    out = {p.name: p.check(p.name, values[p.name]) for p in ch.parameters}
+    if ch.joint is not None:
+        # the checks of several values and of the model, on the values checked one by one;
+        # the library's normalisation (a sorted list, jobs capped at the cores) wins
+        joint = ch.joint(dict(out))
+        out.update({k: joint[k] for k in out if k in joint})
+    return out
+
+
+#: The columns of :func:`table_rows`.
+TABLE_COLUMNS = ("name", "type", "default", "allowed", "unit", "meaning")
+
+
+def _shown(value) -> str:
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{value:g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_shown(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_shown(v)}" for k, v in value.items()) + "}"
+    return repr(value)
+
+
+def table_rows(name: str) -> list[list[str]]:
+    """One row of :data:`TABLE_COLUMNS` per parameter of the chapter, as text."""
+    return [[p.name, p.type, _shown(p.default), p.allowed, p.unit or "–", p.meaning]
+            for p in chapter(name).parameters]
