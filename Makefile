@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements.lock
 
-.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain
+.PHONY: all book test reproduce unit unit-tests notebooks book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain rerun lab
 
 all: book
 
@@ -82,6 +82,23 @@ unit: $(STAMP)
 # kernels and hide inline figures.
 NB_ENV := env -u MPLBACKEND PATH="$(CURDIR)/$(VENV)/bin:$$PATH" \
 	JUPYTER_PATH="$(CURDIR)/$(VENV)/share/jupyter"
+
+# One chapter re-run with other parameters and rendered as a page of the book (granlib.rerun):
+#   make rerun NB=single_pendulum PARAMS="impact_velocities: [-2.0]"
+# PARAMS is YAML (papermill's -y); the page's path is printed.  NB and PARAMS reach the recipe
+# through the environment, so that quotes and brackets in PARAMS need no escaping for make.
+export NB PARAMS
+rerun: $(STAMP)
+	@if [ -z "$$NB" ]; then echo "make rerun: give the chapter, e.g. make rerun NB=single_pendulum PARAMS='impact_velocities: [-2.0]'" >&2; exit 2; fi
+	$(NB_ENV) $(PY) -m granlib rerun "$$NB" $${PARAMS:+-y "$$PARAMS"}
+
+# JupyterLab on notebooks/, its kernel python3 the venv's Python (NB_ENV); it prints its URL.
+# LAB_ARGS for more, e.g. make lab LAB_ARGS="--no-browser --port 8890".  As root (the project's
+# machines and CI) JupyterLab refuses to start without --allow-root.
+LAB_ARGS ?=
+lab: $(STAMP)
+	$(NB_ENV) $(VENV)/bin/jupyter lab --notebook-dir=notebooks \
+		$(if $(filter 0,$(USER_ID)),--allow-root) $(LAB_ARGS)
 
 # The book: every page rebuilt and every notebook re-executed (--all: Sphinx would otherwise
 # skip unchanged pages and keep results computed with an older granlib), warnings are errors.

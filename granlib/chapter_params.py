@@ -43,8 +43,13 @@ from .params import (
     check_number,
 )
 
-__all__ = ["Parameter", "Chapter", "CHAPTERS", "chapter", "names", "defaults", "validate",
-           "table_rows", "TABLE_COLUMNS"]
+__all__ = ["Parameter", "Chapter", "CHAPTERS", "CHAPTER_NAMES", "chapter", "names", "defaults",
+           "validate", "table_rows", "TABLE_COLUMNS"]
+
+#: The re-runnable chapters, in the book's order (known without building :data:`CHAPTERS`,
+#: which imports the modules whose constants it names: the command line's help lists these).
+CHAPTER_NAMES = ("single_pendulum", "double_pendulum", "rest", "convergence", "energy",
+                 "sweeps", "sensitivity", "uncertainty", "animation", "explore", "chains")
 
 
 @dataclass(frozen=True)
@@ -562,6 +567,7 @@ def _chapters():
             _p("t_max", c["t_max"], 1.5, "s", "time limit of every run"),
         ), _chains),
     ]
+    assert tuple(ch.name for ch in chapters) == CHAPTER_NAMES
     return {ch.name: ch for ch in chapters}
 
 

@@ -237,6 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
                             f"minutes")
         _add_scheduler_flag(p)
     _add_uq_parser(sub)
+    from .rerun import add_parser as add_rerun_parser  # granlib.rerun: papermill + Sphinx
+
+    add_rerun_parser(sub)
     return parser
 
 
@@ -568,6 +571,12 @@ def _run_reproduce(_args):
     return 0
 
 
+def _run_rerun(args):
+    from .rerun import run
+
+    return run(args)
+
+
 def _run_sweep(args):
     from .sweep import _check_jobs, checked_grid, estimate_seconds, format_duration, run_sweep
 
@@ -600,7 +609,8 @@ def _run_sweep(args):
     return 0
 
 
-_BOOLEAN_FLAGS = {"--json", "--until-rest", "--resume", "--yes", "--help", "-h"}
+_BOOLEAN_FLAGS = {"--json", "--until-rest", "--resume", "--yes", "--help", "-h",
+                  "--list", "--no-html"}
 
 
 def _join_negative_values(argv):
@@ -643,7 +653,8 @@ def _main(argv):
     try:
         args = parser.parse_args(_join_negative_values(argv))
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,
-               "sweep": _run_sweep, "chain": _run_chain, "uq": _run_uq}
+               "sweep": _run_sweep, "chain": _run_chain, "uq": _run_uq,
+               "rerun": _run_rerun}
         return run[args.command](args)
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)
