@@ -41,6 +41,7 @@ byte-identical to a fresh run of the same sweep.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import itertools
@@ -54,6 +55,7 @@ import sys
 import tempfile
 import threading
 import time
+import types
 from multiprocessing.connection import wait as _wait_for
 from pathlib import Path
 
@@ -759,6 +761,28 @@ def _worker_main(conn, parent: int) -> None:
         conn.send(out)
 
 
+@contextlib.contextmanager
+def _main_module_hidden():
+    """While a worker is spawned, ``__main__`` is an empty module.
+
+    multiprocessing's spawn runs the parent's main script again in the child (as
+    ``__mp_main__``) so that the child can unpickle the script's own functions.  A worker
+    needs none: its tasks are granlib's functions.  And a script that calls a sweep at its top
+    level without ``if __name__ == "__main__":`` would start the sweep again in every worker,
+    which multiprocessing refuses (its "bootstrapping phase" RuntimeError), every case ending
+    as a dead worker and the script's output printed twice.
+    """
+    saved = sys.modules.get("__main__")
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    try:
+        yield
+    finally:
+        if saved is None:
+            del sys.modules["__main__"]
+        else:
+            sys.modules["__main__"] = saved
+
+
 class WorkerPool:
     """``n`` spawned worker processes that can be killed at any moment.
 
@@ -784,7 +808,8 @@ class WorkerPool:
         # shared stderr.  The signals wait until it is registered (the handler kills it then).
         blocked = _block_signals()
         try:
-            proc.start()
+            with _main_module_hidden():
+                proc.start()
             _WORKERS.add(proc.pid)
         finally:
             _unblock_signals(blocked)
