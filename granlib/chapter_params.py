@@ -2,7 +2,7 @@
 
 Each chapter of the book that computes something is a notebook in ``notebooks/`` whose cell
 tagged ``parameters`` holds every value a re-run may change (papermill overrides them,
-``python -m granlib rerun`` too).  :data:`CHAPTERS` describes, for each such chapter, each of
+``python -m granlib rerun`` too).  :func:`chapters` describes, for each such chapter, each of
 those parameters: its name, type, default, allowed range, unit and meaning.  The same records
 check a value, so that
 
@@ -43,10 +43,10 @@ from .params import (
     check_number,
 )
 
-__all__ = ["Parameter", "Chapter", "CHAPTERS", "CHAPTER_NAMES", "chapter", "names", "defaults",
+__all__ = ["Parameter", "Chapter", "CHAPTER_NAMES", "chapters", "chapter", "names", "defaults",
            "validate", "table_rows", "TABLE_COLUMNS"]
 
-#: The re-runnable chapters, in the book's order (known without building :data:`CHAPTERS`,
+#: The re-runnable chapters, in the book's order (known without building :func:`chapters`,
 #: which imports the modules whose constants it names: the command line's help lists these).
 CHAPTER_NAMES = ("single_pendulum", "double_pendulum", "rest", "convergence", "energy",
                  "sweeps", "sensitivity", "uncertainty", "animation", "explore", "chains")
@@ -92,7 +92,6 @@ class Chapter:
     was checked alone)."""
 
     name: str
-    title: str
     parameters: tuple
     joint: Callable | None = None
 
@@ -429,7 +428,7 @@ def _chapters():
     ex, uq = c["explore"], c["uq"]
     coefficient = {k: real(*COEFFICIENT_RANGE[k]) for k in COEFFICIENT_RANGE}
     chapters = [
-        Chapter("single_pendulum", "The single pendulum", (
+        Chapter("single_pendulum", (
             _p("q0_deg", c["angle"], 30.0, "deg", "impact angle from the vertical"),
             _p("impact_velocities", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
                "impact angular velocities q0' (towards the bed), one run each"),
@@ -445,7 +444,7 @@ def _chapters():
                "(at least t_max / 1e8)"),
             _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
         ), _model_notebook("single")),
-        Chapter("double_pendulum", "The double pendulum", (
+        Chapter("double_pendulum", (
             _p("q10_deg", c["angle"], 75.0, "deg", "impact angle of link 1"),
             _p("q20_deg", c["angle"], 45.0, "deg", "impact angle of link 2"),
             _p("impact_velocities", list_of_pairs(c["double_rate"]),
@@ -467,7 +466,7 @@ def _chapters():
                "t_max / 1e8)"),
             _p("t_max", c["t_max"], 1.0, "s", "time limit of every run"),
         ), _model_notebook("double")),
-        Chapter("rest", "Beyond the stopping time: rest", (
+        Chapter("rest", (
             _p("q0_deg", c["angle"], 30.0, "deg", "impact angle of the single pendulum"),
             _p("impact_velocities", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
                "impact angular velocities of the single pendulum"),
@@ -481,7 +480,7 @@ def _chapters():
             _p("coefficients", mapping(COEFFICIENT_RANGE, coefficient.get, "coefficient"), {},
                "", "coefficients overriding the paper's, e.g. {beta: 2000.0}"),
         ), _rest),
-        Chapter("convergence", "Convergence of the fixed-step methods", (
+        Chapter("convergence", (
             _p("single_steps", list_of(real(0.0, c["euler_max_step"], open_low=True),
                                        sort="descending"),
                [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6], "s",
@@ -495,7 +494,7 @@ def _chapters():
                ["heun", "rk4"], "", "the double pendulum's fixed-step methods to compare"),
             _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
         )),
-        Chapter("energy", "Where the energy goes", (
+        Chapter("energy", (
             _p("single_cases", list_of(c["single_rate"]), [-3.0, -1.5, -0.1], "rad/s",
                "impact angular velocities of the single pendulum (q0 = 30 deg)"),
             _p("double_cases", list_of_pairs(c["double_rate"]),
@@ -503,7 +502,7 @@ def _chapters():
                "pairs [q10', q20'] of the double pendulum (q10 = 75, q20 = 45 deg)"),
             _p("t_max", c["t_max"], 2.0, "s", "time limit of every run"),
         ), _energy),
-        Chapter("sweeps", "Sweeps of the impact conditions", (
+        Chapter("sweeps", (
             _p("single_rates", axis(), "-5:0:200", "rad/s",
                "impact angular velocities q0' of the single pendulum's curves"),
             _p("single_angles", axis(), "20,30,45,60", "deg", "impact angles q0, one curve "
@@ -517,7 +516,7 @@ def _chapters():
             _p("double_fixed", mapping(_inputs("double"), _input_value, "input name"), {}, "",
                "further double-pendulum inputs held fixed"),
         ), _sweeps),
-        Chapter("sensitivity", "Sensitivity to the coefficients", (
+        Chapter("sensitivity", (
             _p("spread", real(0.0, 0.9, open_low=True), 0.2, "",
                "relative change of each coefficient for the tornado bars"),
             _p("single_case", mapping(_inputs("single"), _input_value, "input name"),
@@ -526,7 +525,7 @@ def _chapters():
                {"dq10": -5.0, "dq20": -5.0}, "",
                "the double pendulum's case (inputs of the double command)"),
         ), _sensitivity),
-        Chapter("uncertainty", "Uncertainty of the stopping time", (
+        Chapter("uncertainty", (
             _p("n_base", power_of_two(uq.MIN_N_BASE, uq.MAX_N_BASE), 1024, "",
                "base samples of Saltelli's sample (n_base * 8 runs per impact)"),
             _p("rel_range", real(0.0, uq.MAX_RANGE, open_low=True), 0.3, "",
@@ -539,18 +538,18 @@ def _chapters():
                "where the runs are kept for the next execution (reused only for the same "
                "inputs and model code)"),
         ), _uncertainty),
-        Chapter("animation", "Animations", (
+        Chapter("animation", (
             _p("single_rate", c["single_rate"], -3.0, "rad/s",
                "impact angular velocity of the single pendulum (q0 = 30 deg)"),
             _p("double_rates", pair(c["double_rate"]), [-5.0, -5.0], "rad/s",
                "impact rates [q10', q20'] of the double pendulum (q10 = 75, q20 = 45 deg)"),
             _p("frames", integer(2, 500), 50, "", "frames of each animation"),
         ), _animation),
-        Chapter("explore", "Explore", tuple(
+        Chapter("explore", tuple(
             _p(name, spec, default, unit, meaning)
             for name, spec, default, unit, meaning in _explore_parameters(ex))
             , _explore),
-        Chapter("chains", "Longer chains", (
+        Chapter("chains", (
             _p("n_links", list_of(integer(1, c["max_links"]), 1, c["max_links"]),
                [1, 2, 3, 4, 5, 6], "", "numbers of links (each once)"),
             _p("total_mass", _physical("m"), 2.0, "kg", "total mass of every chain "
@@ -603,18 +602,15 @@ def _explore_parameters(ex):
 _CACHE: dict = {}
 
 
-def _all() -> dict:
+def chapters() -> dict:
+    """name -> :class:`Chapter` of every re-runnable chapter, in :data:`CHAPTER_NAMES`' order.
+
+    Built on first use: it reads constants of modules (``granlib.chain_study``,
+    ``granlib.explore``) that a notebook validating another chapter need not import.
+    """
     if not _CACHE:
         _CACHE.update(_chapters())
-    return _CACHE
-
-
-def __getattr__(name):
-    # CHAPTERS is built on first use: it reads constants of modules (chain_study, explore)
-    # that a notebook validating another chapter need not import
-    if name == "CHAPTERS":
-        return _all()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return dict(_CACHE)
 
 
 def chapter(name: str) -> Chapter:
@@ -625,11 +621,11 @@ def chapter(name: str) -> Chapter:
     ParameterError
         If that chapter has no parameters to re-run with (one line naming those that have).
     """
-    chapters = _all()
-    if not isinstance(name, str) or name not in chapters:
-        raise ParameterError(f"chapter must be one of {', '.join(sorted(chapters))} "
+    known = chapters()
+    if not isinstance(name, str) or name not in known:
+        raise ParameterError(f"chapter must be one of {', '.join(sorted(known))} "
                              f"(got {name!r})")
-    return chapters[name]
+    return known[name]
 
 
 def names(name: str) -> tuple:

@@ -101,9 +101,9 @@ class RerunResult:
 def rerunnable(root: Path = ROOT) -> list[str]:
     """The chapters that can be re-run: those of :mod:`granlib.chapter_params` whose notebook
     is in ``root/notebooks``."""
-    from .chapter_params import CHAPTERS
+    from .chapter_params import CHAPTER_NAMES
 
-    return sorted(n for n in CHAPTERS if (root / "notebooks" / f"{n}.ipynb").is_file())
+    return sorted(n for n in CHAPTER_NAMES if (root / "notebooks" / f"{n}.ipynb").is_file())
 
 
 def _chapter_name(name: str, root: Path) -> str:
@@ -564,7 +564,7 @@ def _unresolved_as_text(app, env, node, contnode):
         return None  # granlib's API: Sphinx itself shows it as code, without a warning
     text = contnode.astext() if contnode is not None else target
     if kind == "doc" and not node.get("refexplicit"):
-        base = posixpath_join(node.get("refdoc", ""), target)
+        base = _docname(node.get("refdoc", ""), target)
         text = app.config.granlib_rerun_titles.get(base, text)
     elif kind in ("eq", "numref", "ref") or node.get("refdomain") == "math":
         number = app.config.granlib_rerun_numbers.get(target)
@@ -576,7 +576,7 @@ def _unresolved_as_text(app, env, node, contnode):
     return nodes.inline(text, text, classes=["granlib-unresolved"])
 
 
-def posixpath_join(refdoc: str, target: str) -> str:
+def _docname(refdoc: str, target: str) -> str:
     """The docname a relative ``{doc}`` target names from the page ``refdoc``."""
     import posixpath
 

@@ -100,7 +100,7 @@ EXPECTED_TABLES = {
     "notebooks/explore": 0,  # interactive figures only
     "notebooks/chains": 4,  # the chains; equal links; the striking link kept; energy per term
     "notebooks/conclusion": 1,  # the answer, case by case
-    "book/rerun": 2,  # parameters of the two model chapters
+    "book/rerun": 11,  # the parameters of each re-runnable chapter (granlib.chapter_params)
     "book/references": 0,
     "book/api/index": 1,  # the package's top-level names
     "book/api/params": 0,

@@ -1,4 +1,5 @@
-"""The book's Sphinx extension: its citation, constants as prose, the PDF's long tables.
+"""The book's Sphinx extension: its citation, constants as prose, the PDF's long tables, the
+tables of the chapters' parameters.
 
 ``CITATION.cff`` at the repository root is the one record of how to cite granlib and the paper
 it reproduces; the directive ``citation-cff`` turns it into the front page's text (the book's
@@ -15,6 +16,9 @@ width of their widest cell, headers included, without wrapping: a wide one runs 
 margin.  Such tables get column widths from their body cells (headers wrap above them).
 sphinx-jupyterbook-latex numbers figures and equations per chapter in a book with parts
 ("(4.5)"); the HTML numbers them through the book ("(5)"), and so does the PDF again.
+The directive ``chapter-parameters NAME`` is the table of a re-runnable chapter's parameters,
+generated from ``granlib.chapter_params`` (the records the notebooks and ``python -m granlib
+rerun`` check the values with), so the page on re-running cannot fall behind the notebooks.
 An output that only a browser can show (an animation, an interactive plot: IPython's ``HTML``
 object) falls back in print on its text form, ``<IPython.core.display.HTML object>``; the PDF
 says instead that the output is in the HTML edition.
@@ -115,6 +119,51 @@ class CitationCff(SphinxDirective):
         return [cite, block, also]
 
 
+class ChapterParameters(SphinxDirective):
+    """``chapter-parameters NAME``: the table of a chapter's parameters (name, type, default,
+    allowed range, unit, meaning), generated from :mod:`granlib.chapter_params` -- the records
+    the notebook's validation cell and ``python -m granlib rerun`` check the values with."""
+
+    required_arguments = 1
+    has_content = False
+
+    def run(self) -> list[nodes.Node]:
+        import granlib.chapter_params as schema
+
+        self.env.note_dependency(schema.__file__)
+        try:
+            rows = schema.table_rows(self.arguments[0])
+        except schema.ParameterError as exc:
+            raise self.error(f"chapter-parameters: {exc}") from None
+        header = ["name", "type", "default", "allowed", "unit", "meaning"]
+        assert len(header) == len(schema.TABLE_COLUMNS)
+        table = nodes.table(classes=["granlib-parameters"])
+        group = nodes.tgroup(cols=len(header))
+        table += group
+        for _ in header:
+            group += nodes.colspec(colwidth=1)
+        head = nodes.thead()
+        group += head
+        head += self._row(header, code=())
+        body = nodes.tbody()
+        group += body
+        for row in rows:
+            # name and default as code (what a reader types); the others as text
+            body += self._row(row, code=(0, 2))
+        return [table]
+
+    @staticmethod
+    def _row(cells, code) -> nodes.row:
+        row = nodes.row()
+        for i, text in enumerate(cells):
+            entry = nodes.entry()
+            para = nodes.paragraph()
+            para += nodes.literal(text, text) if i in code else nodes.Text(text)
+            entry += para
+            row += entry
+        return row
+
+
 #: Sphinx's LaTeX writer sets a table of more rows than this as a longtable.
 LONGTABLE_ROWS = 30
 
@@ -196,6 +245,7 @@ def setup(app: Sphinx) -> dict:
     app.connect("autodoc-process-docstring", _keep_data_docstring, priority=400)
     app.connect("autodoc-process-docstring", _restore_data_docstring, priority=600)
     app.add_directive("citation-cff", CitationCff)
+    app.add_directive("chapter-parameters", ChapterParameters)
     app.add_post_transform(LongTableColumns)
     app.add_post_transform(BrowserOnlyOutputs)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
