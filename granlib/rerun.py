@@ -740,8 +740,8 @@ def run(args) -> int:
         try:
             folder = Path(args.out) if args.out else None
             chapter, _, _, changed = _check(chapter, overrides, ROOT)
-            where = folder or output_folder(chapter, changed)
-            result = rerun(chapter, overrides, folder, html=args.html, say=say)
+            where = folder or output_folder(chapter, changed, ROOT)
+            result = rerun(chapter, overrides, folder, html=args.html, root=ROOT, say=say)
         except RerunError as exc:
             print(f"granlib: error: {exc}", file=sys.stderr)
             return exc.code
