@@ -32,8 +32,8 @@ granlib.params.ParameterError: t_max must be in (0, 100] s (got 0.0)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from .params import (
     COEFFICIENT_RANGE,

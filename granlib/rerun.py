@@ -688,7 +688,6 @@ _EPILOG = (
 def add_parser(subparsers) -> None:
     """Add the ``rerun`` command to the command line's subparsers."""
     import argparse
-
     import textwrap
 
     epilog = "\n".join(line if line.startswith("  ") else textwrap.fill(line, 79)
@@ -721,7 +720,7 @@ def _print_list(chapter: str) -> None:
     rows = [list(TABLE_COLUMNS), *table_rows(chapter)]
     widths = [max(len(r[i]) for r in rows) for i in range(len(TABLE_COLUMNS) - 1)]
     for r in rows:
-        print("  ".join(c.ljust(w) for c, w in zip(r[:-1], widths)) + "  " + r[-1])
+        print("  ".join(c.ljust(w) for c, w in zip(r[:-1], widths, strict=True)) + "  " + r[-1])
 
 
 def run(args) -> int:
