@@ -111,6 +111,9 @@ def _chapter_name(name: str, root: Path) -> str:
     -> ``single_pendulum``, if it can be re-run; else one line naming those that can."""
     stem = Path(str(name)).name
     stem = stem[:-len(".ipynb")] if stem.endswith(".ipynb") else stem
+    if not (root / "notebooks").is_dir():
+        raise ParameterError(f"no notebooks folder in {root}: rerun needs a checkout of "
+                             f"granlib's repository (its notebooks and _config.yml)")
     known = rerunnable(root)
     if stem not in known:
         raise ParameterError(f"chapter must be one of {', '.join(known)} (got {name!r}; the "
@@ -631,7 +634,11 @@ def rerun(chapter: str, overrides: dict | None = None, folder: Path | None = Non
     overrides = {} if overrides is None else overrides
     chapter, book, values, changed = _check(chapter, overrides, root)
     folder = Path(folder) if folder is not None else output_folder(chapter, changed, root)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"out: the folder {folder} cannot be created "
+                             f"({exc.strerror or exc})") from None
     notebook = folder / f"{chapter}.ipynb"
     result = RerunResult(chapter, changed, values, folder, notebook)
     say(f"executing notebooks/{chapter}.ipynb"

@@ -255,3 +255,12 @@ def test_interrupt_stops_the_kernel(tmp_path, sig, code, name):
     time.sleep(0.5)
     alive = [k for k in kernels if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
     assert not alive, f"left running: {[k.cmdline() for k in alive]}"
+
+
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    done = granlib("rerun", "energy", "--out", str(blocker / "run"), timeout=120)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "out" in lines[0] and "cannot be created" in lines[0], lines
