@@ -365,14 +365,14 @@ def _shown(value) -> str:
 
 def _note(chapter, book, values, changed) -> str:
     """The MyST admonition at the top of the page: the run and its parameters."""
-    from . import __version__
+    from .cases import model_version
     from .chapter_params import chapter as record
 
     units = {p.name: p.unit for p in record(chapter).parameters}
     when = time.strftime("%Y-%m-%d %H:%M")
     lines = [":::{admonition} A re-run with other parameters", ":class: important", "",
              f"This page is chapter `{chapter}` executed again on {when} by `python -m granlib "
-             f"rerun` (granlib {__version__}), not the book's page. "
+             f"rerun` (granlib model {model_version()}), not the book's page. "
              + ("The parameters of this run:" if changed else
                 "Every parameter has the book's value:"), "",
              "| parameter | this run | the book's | unit |", "|---|---|---|---|"]
