@@ -189,3 +189,38 @@ def test_normalised_values():
 def test_unknown_chapter_is_one_line():
     with pytest.raises(ParameterError, match=r"chapter must be one of .*single_pendulum"):
         cp.validate("reproduction", {})
+
+
+# -- the validation cells themselves, in a kernel ----------------------------------------------
+
+def _first_bad(name):
+    """A bad value of the chapter's first parameter (of the wrong type)."""
+    p = cp.chapter(name).parameters[0]
+    return p.name, _bad_values(p)[0]
+
+
+@pytest.mark.parametrize("name", cp.CHAPTER_NAMES)
+def test_validation_cell_runs_and_refuses(name):
+    """The notebook's cells up to its validation cell run with the defaults; with a bad value
+    injected after the parameters cell (as papermill does) the validation cell raises a
+    ParameterError naming it."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    index, _ = _parameters_cell(name)
+    nb = nbformat.read(str(NOTEBOOKS / f"{name}.ipynb"), 4)
+    bad_name, bad_value = _first_bad(name)
+    prefix = nb.cells[:index + 2]
+    injected = nbformat.v4.new_code_cell(f"{bad_name} = {bad_value!r}")
+    nb.cells = [*prefix, nb.cells[index], injected, nb.cells[index + 1]]
+    client = nbclient.NotebookClient(nb, kernel_name="python3", timeout=600,
+                                     resources={"metadata": {"path": str(NOTEBOOKS)}})
+    with client.setup_kernel():
+        for i, cell in enumerate(nb.cells[:len(prefix)]):
+            if cell.cell_type == "code":
+                client.execute_cell(cell, i)  # raises CellExecutionError on an error
+        client.execute_cell(nb.cells[len(prefix)], len(prefix))
+        client.execute_cell(injected, len(prefix) + 1)
+        with pytest.raises(nbclient.exceptions.CellExecutionError) as info:
+            client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
+    assert info.value.ename == "ParameterError", info.value
+    assert re.search(rf"\b{bad_name}\b", info.value.evalue), info.value.evalue
