@@ -705,6 +705,10 @@ def add_parser(subparsers) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     from .chapter_params import CHAPTER_NAMES
 
+    # a value such as -5:0:20 (a sweep's axis) or -2 is a value, not an option: this parser
+    # has no option that starts with a dash and a digit (argparse itself takes only plain
+    # negative numbers for values)
+    p._negative_number_matcher = re.compile(r"^-\.?\d")
     p.add_argument("chapter", metavar="CHAPTER",
                    help="the chapter's notebook: " + ", ".join(sorted(CHAPTER_NAMES)))
     p.add_argument("-y", "--parameters-yaml", dest="yaml", action="append", default=[],
