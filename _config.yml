@@ -23,9 +23,12 @@ exclude_patterns:
   - README.md
 
 execute:
-  # Always re-execute: the cache is keyed on the notebooks' code only, so a cached notebook
-  # would hide a change in granlib.
-  execute_notebooks: force
+  # `make book` executes every notebook afresh, two at a time, into this cache before the
+  # build (book/execute.py empties it first: it is keyed on the notebooks' code only, so a
+  # kept entry would hide a change in granlib); the build then reads the executed notebooks
+  # from it.  A notebook missing from the cache is executed by the build itself.
+  execute_notebooks: cache
+  cache: _build/.jupyter_cache
   timeout: 600
   allow_errors: false
   run_in_temp: false
@@ -133,6 +136,10 @@ sphinx:
       "**": [navbar-logo.html, icon-links.html, search-button-field.html, sbt-sidebar-nav.html,
              granlib-indices.html]
     html_css_files: [granlib.css]
+    # the book's own script (book/_static/granlib.js): the sidebar toggles a reader sees open
+    # and close the navigation (the themes bind only the hidden header copies); a number in a
+    # table is never broken across lines
+    html_js_files: [granlib.js]
     intersphinx_mapping: {}
     # The book's own extension (book/_ext/granlib_book.py): the citation from CITATION.cff.
     # API reference (book/api/): a reference to a granlib object that does not resolve fails

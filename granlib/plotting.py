@@ -13,7 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = ["PAPER_STYLES", "BOOK_RC", "use_book_style", "style", "time_series",
-           "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome"]
+           "markdown_table", "escape_cell", "seconds", "stop_outcome", "rest_outcome",
+           "STOP_KIND_WORDS", "stop_kind_words", "COEFFICIENT_LABELS", "write_data", "data_link"]
 
 #: Font sizes of the book's figures.  A figure up to 11 in wide is shown in the book's column
 #: (about 690 px at a 1280 px window) at about 0.87 of its 100-dpi size, so 12 pt tick labels
@@ -113,6 +114,66 @@ def _get(result, name):
 
 def _extras(result):
     return result if isinstance(result, dict) else result.extras
+
+
+#: What a stop kind (``extras["stop_kind"]``) means, in words.  "rest" says that the static
+#: resistance could hold the chain in the configuration of the stopping time, not that the
+#: chain is still there: its rates are below the paper's threshold, and it sticks a moment
+#: later (``rest_time`` with ``until_rest``).
+STOP_KIND_WORDS = {"rest": "the bed can hold it there",
+                   "turning point": "a turning point, from which it swings back"}
+
+
+#: The coefficients of the force law as the paper writes them (Eqs. 1-4), in TeX: for
+#: matplotlib's mathtext (tick labels, legends) and for the book's Markdown tables and prose
+#: (``$...$`` is MyST math); never "eta_h" or "η_h" spelt out.
+COEFFICIENT_LABELS = {"beta": r"$\beta$", "eta_h": r"$\eta_h$",
+                      "eta_v_plunge": r"$\eta_v$, plunging",
+                      "lambda_plunge": r"$\lambda$, plunging",
+                      "eta_v_withdraw": r"$\eta_v$, withdrawing",
+                      "lambda_withdraw": r"$\lambda$, withdrawing",
+                      "rho": r"$\rho$"}
+
+
+def write_data(name: str, header, rows, folder="_data") -> str:
+    """Write the data behind a figure or a table as a CSV file; return its path.
+
+    ``folder`` is relative to the running notebook (``notebooks/_data/`` in the book), which
+    the page links with :func:`data_link`.  A cell that is ``None`` is written empty; floats
+    keep every digit (``repr``), so the file holds the values the page was drawn from.
+    """
+    import csv
+    import os
+    from pathlib import Path
+
+    if not name.endswith(".csv") or "/" in name or name.startswith("."):
+        raise ValueError(f"name must be a plain file name ending in .csv (got {name!r})")
+    path = Path(folder) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v
+                             for v in row])
+    os.replace(tmp, path)
+    return str(path)
+
+
+def data_link(path: str, what: str) -> str:
+    """A line of Markdown (MyST) that offers ``path`` for download and says how to load it."""
+    from pathlib import Path
+
+    name = Path(path).name
+    return (f"The data {what}: {{download}}`{name} <{path}>` (CSV with a header row; load it "
+            f"with `numpy.genfromtxt(\"{name}\", delimiter=\",\", names=True, dtype=None, "
+            f"encoding=\"utf-8\")` or any CSV reader).")
+
+
+def stop_kind_words(kind) -> str:
+    """The words of :data:`STOP_KIND_WORDS` for ``kind`` (the kind itself if unknown)."""
+    return STOP_KIND_WORDS.get(kind, str(kind))
 
 
 def stop_outcome(result) -> str:

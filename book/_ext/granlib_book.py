@@ -22,6 +22,21 @@ rerun`` check the values with), so the page on re-running cannot fall behind the
 An output that only a browser can show (an animation, an interactive plot: IPython's ``HTML``
 object) falls back in print on its text form, ``<IPython.core.display.HTML object>``; the PDF
 says instead that the output is in the HTML edition.
+
+In the PDF the front page (the toc's root, ``book/intro``) opens the book with a chapter of its
+own.  Sphinx's LaTeX writer takes the first section title of the document as the *document's*
+title and drops it (the book's title, from ``_config.yml``, is already set), and
+sphinx-jupyterbook-latex flattens the root page's sub-sections into bold lines: without help the
+front page's text would start headless after the table of contents, and its pages would run
+under the contents' mark ("CONTENTS", set by ``\\tableofcontents``), the last one any
+``\\chapter`` set.  :class:`RootChapterTitle` gives it an unnumbered chapter: its heading, its
+line in the contents and the PDF's outline, and its name as the running mark.
+
+A glued output is shown where the text pastes it, not also in the cell that glued it.  The
+chapters glue with ``display=True``, so that an executed notebook opened in Jupyter (a re-run,
+say) shows its figures, tables and verdicts in the cells that make them; myst-nb would then
+render each twice in the book, so the book drops the glued outputs from their cells (the glue
+data itself is kept; see :func:`_glued_outputs_shown_where_pasted`).
 """
 
 from __future__ import annotations
@@ -216,6 +231,43 @@ class BrowserOnlyOutputs(SphinxPostTransform):
                 block.replace_self(note)
 
 
+class RootChapter(nodes.Element):
+    """LaTeX: the unnumbered chapter that opens the root page (see :class:`RootChapterTitle`);
+    ``title`` is its text, ``anchors`` the ids of the page's section."""
+
+
+def visit_root_chapter(self, node: RootChapter) -> None:
+    title = self.escape(node["title"])
+    labels = "".join(self.hypertarget(anchor, anchor=False) for anchor in node["anchors"])
+    # \chapter* sets neither a line of the contents nor a mark: both by hand, after an anchor
+    # on its page (for the contents' link and the outline)
+    self.body.append(f"\n\\chapter*{{{title}}}\n\\phantomsection{labels}\n"
+                     f"\\addcontentsline{{toc}}{{chapter}}{{{title}}}\n"
+                     f"\\markboth{{{title}}}{{{title}}}\n")
+    raise nodes.SkipNode
+
+
+def _skip(self, node) -> None:
+    raise nodes.SkipNode
+
+
+class RootChapterTitle(SphinxPostTransform):
+    """LaTeX only: the root page's title as an unnumbered chapter, right after the title node
+    the writer takes for the document's (and skips)."""
+
+    default_priority = 400
+    builders = ("latex",)
+
+    def run(self, **kwargs) -> None:
+        if self.app.project.path2doc(self.document["source"]) != self.config.root_doc:
+            return
+        section = next(iter(self.document.findall(nodes.section)), None)
+        if section is None or not isinstance(section[0], nodes.title):
+            return
+        chapter = RootChapter(title=section[0].astext(), anchors=list(section["ids"]))
+        section.insert(1, chapter)
+
+
 _PROSE = "granlib_prose_docstring"
 
 
@@ -239,7 +291,83 @@ def _number_through_the_book(app: Sphinx) -> None:
         app.config.numfig_secnum_depth = 0
 
 
+def _drop_glued_outputs(extract):
+    """Wrap myst-nb's ``extract_glue_data_cell``: the cell keeps only its outputs that are not
+    glued (those carry ``metadata["scrapbook"]``, with or without ``display``)."""
+    if getattr(extract, "_granlib_drops_glued", False):
+        return extract
+
+    def extract_glue_data_cell(cell):
+        data = extract(cell)
+        if data:
+            cell.outputs = [o for o in cell.get("outputs", [])
+                            if "scrapbook" not in o.get("metadata", {})]
+        return data
+
+    extract_glue_data_cell._granlib_drops_glued = True
+    return extract_glue_data_cell
+
+
+def _glued_outputs_shown_where_pasted() -> None:
+    """Make myst-nb (1.4, pinned) render a glued output only where it is pasted.
+
+    myst-nb keeps a glued output in its cell unless it was glued with ``display=False``; the
+    chapters glue with ``display=True`` so that the executed notebook shows everything in
+    Jupyter.  Both places that extract glue data (the notebook reader and the inline
+    executor, which imports the function by name) get the wrapped function.
+    """
+    from myst_nb.core.execute import inline
+    from myst_nb.ext import glue as nb_glue
+
+    nb_glue.extract_glue_data_cell = _drop_glued_outputs(nb_glue.extract_glue_data_cell)
+    inline.extract_glue_data_cell = _drop_glued_outputs(inline.extract_glue_data_cell)
+
+
+def _table(headers, rows, widths) -> nodes.table:
+    """A docutils table of text cells."""
+    table = nodes.table()
+    group = nodes.tgroup(cols=len(headers))
+    table += group
+    for width in widths:
+        group += nodes.colspec(colwidth=width)
+    head = nodes.thead()
+    group += head
+    body = nodes.tbody()
+    group += body
+    for target, cells in ((head, [headers]), (body, rows)):
+        for cells_ in cells:
+            row = nodes.row()
+            for text in cells_:
+                entry = nodes.entry()
+                entry += nodes.paragraph(text=str(text))
+                row += entry
+            target += row
+    return table
+
+
+class RunStatuses(SphinxDirective):
+    """The statuses of a run and their messages, read from granlib (one source): the
+    paper's stop (``granlib.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the end
+    of a run followed to rest (``REST_MESSAGES``)."""
+
+    option_spec = {"table": lambda text: text.strip()}
+
+    def run(self):
+        from granlib import integrators
+
+        which = self.options.get("table", "stop")
+        messages = {"stop": integrators.STATUS_MESSAGES,
+                    "rest": integrators.REST_MESSAGES}.get(which)
+        if messages is None:
+            raise self.error(f"run-statuses: :table: must be stop or rest (got {which!r})")
+        self.env.note_dependency(integrators.__file__)
+        return [_table(["status", "message"],
+                       [[str(k), v] for k, v in sorted(messages.items())], [1, 9])]
+
+
 def setup(app: Sphinx) -> dict:
+    _glued_outputs_shown_where_pasted()
+    app.add_directive("run-statuses", RunStatuses)
     app.connect("builder-inited", _number_through_the_book, priority=900)
     # napoleon's handler has the default priority (500)
     app.connect("autodoc-process-docstring", _keep_data_docstring, priority=400)
@@ -248,4 +376,7 @@ def setup(app: Sphinx) -> dict:
     app.add_directive("chapter-parameters", ChapterParameters)
     app.add_post_transform(LongTableColumns)
     app.add_post_transform(BrowserOnlyOutputs)
+    app.add_node(RootChapter, latex=(visit_root_chapter, None), html=(_skip, None),
+                 text=(_skip, None))
+    app.add_post_transform(RootChapterTitle)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
