@@ -44,7 +44,7 @@ from .params import (
 )
 
 __all__ = ["Parameter", "Chapter", "CHAPTER_NAMES", "chapters", "chapter", "names", "defaults",
-           "validate", "table_rows", "TABLE_COLUMNS"]
+           "validate", "notebook_values", "table_rows", "TABLE_COLUMNS"]
 
 #: The re-runnable chapters, in the book's order (known without building :func:`chapters`,
 #: which imports the modules whose constants it names: the command line's help lists these).
@@ -681,6 +681,55 @@ def validate(name: str, values: dict) -> dict:
         joint = ch.joint(dict(out))
         out.update({k: joint[k] for k in out if k in joint})
     return out
+
+
+def _assigned_above(history, wanted) -> list | None:
+    """The names assigned by the cells run just before the current one, if those cells are
+    the ``parameters`` cell (it assigns every name of ``wanted``) and, after it, papermill's
+    cell of the given values: cells of ``name = value`` lines only.  None otherwise (no
+    IPython history, or the cells were run in another order)."""
+    import ast
+
+    if not isinstance(history, list) or len(history) < 2:
+        return None
+    assigned = []
+    for source in reversed(history[:-1]):  # history[-1] is the cell running now
+        try:
+            body = ast.parse(source).body
+        except SyntaxError:
+            break
+        if not body or not all(isinstance(st, ast.Assign) and len(st.targets) == 1
+                               and isinstance(st.targets[0], ast.Name) for st in body):
+            break
+        cell = [st.targets[0].id for st in body]
+        assigned = cell + [n for n in assigned if n not in cell]
+        if set(wanted) <= set(cell):  # the parameters cell: every name of the chapter
+            return assigned
+    return None
+
+
+def notebook_values(name: str, namespace: dict) -> dict:
+    """The chapter's parameters as its notebook holds them, for :func:`validate`.
+
+    Every name that the ``parameters`` cell and papermill's cell of the given values (which
+    papermill inserts after it) assigned, read from the kernel's input history (IPython's
+    ``In``): so a name papermill was given that the chapter does not take is seen, and
+    refused by :func:`validate` (papermill itself only warns).  Where that history does not
+    show those two cells just before the current one (cells run by hand in another order),
+    the chapter's own names found in ``namespace``.
+
+    Parameters
+    ----------
+    name : str
+        The chapter.
+    namespace : dict
+        The notebook's ``globals()``.
+    """
+    wanted = names(name)
+    assigned = _assigned_above(namespace.get("In"), wanted)
+    if assigned is None:
+        assigned = [n for n in wanted if n in namespace]
+    return {n: namespace[n] for n in assigned if n in namespace}
 
 
 #: The columns of :func:`table_rows`.

@@ -8,6 +8,8 @@
 * The defaults pass; a bad value of every parameter, per type (wrong type, out of range,
   malformed), is refused with one line naming it; unknown and missing names are named too;
   the checks that need several values (the library's) still apply.
+* In a kernel, each notebook's validation cell passes the defaults and refuses a bad value
+  and an unknown name injected after the parameters cell, as papermill injects them.
 """
 
 from __future__ import annotations
@@ -202,8 +204,8 @@ def _first_bad(name):
 @pytest.mark.parametrize("name", cp.CHAPTER_NAMES)
 def test_validation_cell_runs_and_refuses(name):
     """The notebook's cells up to its validation cell run with the defaults; with a bad value
-    injected after the parameters cell (as papermill does) the validation cell raises a
-    ParameterError naming it."""
+    or an unknown name injected after the parameters cell (as papermill does) the validation
+    cell raises a ParameterError naming it."""
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     index, _ = _parameters_cell(name)
@@ -222,5 +224,27 @@ def test_validation_cell_runs_and_refuses(name):
         client.execute_cell(injected, len(prefix) + 1)
         with pytest.raises(nbclient.exceptions.CellExecutionError) as info:
             client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
+        # papermill only warns about a name the chapter does not take: the cell refuses it
+        unknown = nbformat.v4.new_code_cell("# Parameters\nmass = 3.0\n")
+        client.execute_cell(nb.cells[len(prefix)], len(prefix))
+        client.execute_cell(unknown, len(prefix) + 1)
+        with pytest.raises(nbclient.exceptions.CellExecutionError) as unknown_info:
+            client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
     assert info.value.ename == "ParameterError", info.value
     assert re.search(rf"\b{bad_name}\b", info.value.evalue), info.value.evalue
+    assert unknown_info.value.ename == "ParameterError", unknown_info.value
+    assert "unknown parameter 'mass'" in unknown_info.value.evalue, unknown_info.value.evalue
+
+
+def test_notebook_values_reads_the_parameter_cells():
+    history = ["", "import math", "a = 1\nb = [2]", "# Parameters\nb = [3]\nc = 4", "now"]
+    namespace = {"In": history, "a": 1, "b": [3], "c": 4, "math": math}
+    # "c" was injected: it is not the chapter's, and validate will name it
+    assert cp._assigned_above(history, ("a", "b")) == ["a", "b", "c"]
+    # cells run by hand in another order: the chapter's names only
+    assert cp._assigned_above(["", "x = 1", "now"], ("a", "b")) is None
+    assert cp._assigned_above(None, ("a",)) is None
+    values = cp.notebook_values("energy", {"single_cases": [-1.0], "double_cases": [],
+                                           "t_max": 1.0, "other": 2})
+    assert values == {"single_cases": [-1.0], "double_cases": [], "t_max": 1.0}
+    assert namespace["math"] is math
