@@ -6,8 +6,10 @@ NB=single_pendulum PARAMS="impact_velocities: [-2.0]"``):
 1. the values are read (``-y`` YAML, ``-p NAME VALUE`` as papermill reads them, ``-f`` a YAML
    file) and checked with the chapter's rules (:func:`granlib.chapter_params.validate`) before
    anything starts: a bad value ends with one line naming the parameter and its range;
-2. the notebook ``notebooks/<chapter>.ipynb`` is executed by papermill with them, in
-   ``notebooks/`` and on the kernel ``python3`` of this Python (as ``make book`` runs it);
+2. the notebook ``notebooks/<chapter>.ipynb`` is executed by papermill with them, on the
+   kernel ``python3`` of this Python (as ``make book`` runs it), in a working folder of the
+   run's own (``work/``: what the chapter writes beside itself, its data files, lands there
+   and not over the book's);
 3. the executed notebook is rendered by Sphinx with the book's own configuration (``_config.yml``:
    sphinx-book-theme, MathJax served locally, the book's style sheet, myst-nb's glue) as a
    one-page book whose first lines state the parameters of the run.
@@ -500,11 +502,14 @@ def _project(root: Path, src: Path, chapter: str, page_nb) -> None:
         shutil.copy2(root / "CITATION.cff", src / "CITATION.cff")
 
 
-def render(executed: Path, html_dir: Path, chapter: str, note: str, root: Path = ROOT):
+def render(executed: Path, html_dir: Path, chapter: str, note: str, root: Path = ROOT,
+           files: Path | None = None):
     """Render the executed notebook as a one-page book in ``html_dir``.
 
-    Returns ``(path of the page, Sphinx's warnings)``; raises :class:`RerunError` when Sphinx
-    fails (its messages are in ``html_dir/../sphinx.log``).
+    ``files`` is the folder the notebook ran in: what it wrote there (the data files its page
+    offers for download) is laid beside the page.  Returns ``(path of the page, Sphinx's
+    warnings)``; raises :class:`RerunError` when Sphinx fails (its messages are in
+    ``html_dir/../sphinx.log``).
     """
     import io
     import tempfile
@@ -519,6 +524,8 @@ def render(executed: Path, html_dir: Path, chapter: str, note: str, root: Path =
         src = Path(tmp) / "src"
         src.mkdir()
         _project(root, src, chapter, page)
+        if files is not None and files.is_dir():
+            shutil.copytree(files, src / "notebooks", dirs_exist_ok=True)
         status, warnings = io.StringIO(), io.StringIO()
         try:
             code = _sphinx_build(src, html_dir, Path(tmp) / "doctrees", status, warnings)
@@ -640,12 +647,17 @@ def rerun(chapter: str, overrides: dict | None = None, folder: Path | None = Non
         raise ParameterError(f"out: the folder {folder} cannot be created "
                              f"({exc.strerror or exc})") from None
     notebook = folder / f"{chapter}.ipynb"
+    # the kernel's working folder: what a chapter writes beside itself (its data files,
+    # notebooks/_data in the book; the uncertainty study's kept runs, ../_build) goes into the
+    # run's folder, never over the book's
+    work = folder / "work"
+    work.mkdir(exist_ok=True)
     result = RerunResult(chapter, changed, values, folder, notebook)
     say(f"executing notebooks/{chapter}.ipynb"
         + (f" with {', '.join(f'{k} = {_shown(v)}' for k, v in changed.items())}" if changed
            else " with the book's parameters"))
     start = time.perf_counter()
-    execute(root / "notebooks" / f"{chapter}.ipynb", notebook, overrides, root / "notebooks")
+    execute(root / "notebooks" / f"{chapter}.ipynb", notebook, overrides, work)
     result.seconds["execute"] = time.perf_counter() - start
     if html:
         say("rendering the page")
@@ -654,7 +666,7 @@ def rerun(chapter: str, overrides: dict | None = None, folder: Path | None = Non
         shutil.rmtree(building, ignore_errors=True)
         try:
             page, result.warnings = render(notebook, building, chapter,
-                                           _note(chapter, book, values, changed), root)
+                                           _note(chapter, book, values, changed), root, work)
             final = folder / "html"
             # an earlier page of the same values is replaced whole, never mixed with this one
             old = folder / f"html.old-{os.getpid()}"
@@ -673,7 +685,7 @@ def rerun(chapter: str, overrides: dict | None = None, folder: Path | None = Non
 
 _DESCRIPTION = (
     "Execute a chapter of the book with other parameters (papermill, kernel python3 of this "
-    "Python, in notebooks/) and render it as a page of the book (the book's theme, style and "
+    "Python) and render it as a page of the book (the book's theme, style and "
     "glue), its parameters stated at its top.  The values are checked before anything starts, "
     "with the chapter's own rules (granlib.chapter_params): a bad one ends with one line "
     "naming it and its range, exit code 2.  The executed notebook and the page are kept in "

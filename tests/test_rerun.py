@@ -193,7 +193,7 @@ def _fake_root(tmp_path, body: str) -> Path:
 
 
 def test_a_failing_cell_is_named(tmp_path):
-    root = _fake_root(tmp_path, "1 / 0")
+    root = _fake_root(tmp_path, "open('written.csv', 'w').close()\n1 / 0")
     folder = tmp_path / "out"
     with pytest.raises(rr.RerunError) as info:
         rr.rerun("energy", {"t_max": 1.0}, folder=folder, html=False, root=root)
@@ -202,6 +202,9 @@ def test_a_failing_cell_is_named(tmp_path):
     # cell 4: papermill inserted its cell of the given values after the parameters cell
     assert "cell 4" in message and "ZeroDivisionError" in message, message
     assert str(folder / "energy.ipynb") in message
+    # what the chapter writes beside itself goes to the run's folder, not over the book's
+    assert (folder / "work" / "written.csv").is_file()
+    assert not (root / "notebooks" / "written.csv").exists()
     partial = json.loads((folder / "energy.ipynb").read_text())
     assert any(o.get("ename") == "ZeroDivisionError" for c in partial["cells"]
                for o in c.get("outputs", []))
