@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_overview",
            "printed_digits", "one_sided_change"]
@@ -60,11 +61,11 @@ def speed_trend(cases: Sequence[StoppedCase]) -> str:
     if len(done) < 2:
         text = ("Fewer than two cases reached the stopping time here, so the question has no "
                 "answer for these parameters.")
-    elif all(a < b for a, b in zip(times, times[1:])):
+    elif all(a < b for a, b in pairwise(times)):
         text = (f"Yes, for these cases: from the fastest to the slowest impact that stopped "
                 f"({rates} rad/s), the stopping times grow: {' < '.join(f'{t:.6f}' for t in times)}"
                 " s.")
-    elif all(a > b for a, b in zip(times, times[1:])):
+    elif all(a > b for a, b in pairwise(times)):
         text = (f"No, the opposite, for these cases: from the fastest to the slowest impact "
                 f"that stopped ({rates} rad/s), the stopping times fall: "
                 f"{' > '.join(f'{t:.6f}' for t in times)} s; a faster impact stops later.")
@@ -139,7 +140,7 @@ def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int
     times = [t for _, t in pts]
     if len(pts) < 2:
         text += "too few stops to speak of a trend"
-    elif all(a < b for a, b in zip(times, times[1:])):
+    elif all(a < b for a, b in pairwise(times)):
         text += "the stopping time falls steadily as the impact gets faster, the paper's order"
     else:
         i_min = min(range(len(times)), key=times.__getitem__)
@@ -148,8 +149,8 @@ def angle_summary(angle: float, stops: Sequence[tuple[float, float]], cases: int
             text += ("the fastest impact stops soonest, but the order is broken between slower "
                      "impacts")
         else:
-            later = all(a > b for a, b in zip(times[:i_min + 1], times[1:i_min + 1]))
-            clean = all(a < b for a, b in zip(times[i_min:], times[i_min + 1:]))
+            later = all(a > b for a, b in pairwise(times[:i_min + 1]))
+            clean = all(a < b for a, b in pairwise(times[i_min:]))
             text += (f"the stopping time is shortest at {-rate_min:.2f} rad/s "
                      f"({t_min:.4f} s); impacts faster than that stop **later**"
                      + ("" if later and clean else

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+from itertools import pairwise
 
 import pytest
 from hypothesis import given
@@ -18,11 +19,11 @@ from hypothesis import strategies as st
 from granlib.prose import (
     StoppedCase,
     angle_summary,
-    sweep_overview,
     one_sided_change,
     phase_split,
     printed_digits,
     speed_trend,
+    sweep_overview,
 )
 
 durations = st.floats(0.0, 2.0, allow_nan=False)
@@ -53,12 +54,12 @@ def test_speed_trend_verdict_follows_the_times(cases):
     shown = [float(f"{t:.6f}") for t in times]
     if len(done) < 2:
         assert text.startswith("Fewer than two")
-    elif all(a < b for a, b in zip(shown, shown[1:])):
+    elif all(a < b for a, b in pairwise(shown)):
         assert text.startswith("Yes")
-    elif all(a > b for a, b in zip(shown, shown[1:])):
+    elif all(a > b for a, b in pairwise(shown)):
         assert text.startswith("No, the opposite")
     elif text.startswith("Not for these cases"):
-        assert not all(a < b for a, b in zip(times, times[1:]))
+        assert not all(a < b for a, b in pairwise(times))
     for c in cases:
         if c.stopping_time is None:
             assert f"{c.rate:g} rad/s" in text.split("Left out")[1]
@@ -98,7 +99,7 @@ def test_angle_summary_claims_the_order_it_sees(stops):
     times = [t for _, t in sorted(stops)]
     if len(times) < 2:
         assert "too few stops" in text
-    elif all(a < b for a, b in zip(times, times[1:])):
+    elif all(a < b for a, b in pairwise(times)):
         assert "falls steadily" in text and "later" not in text
     else:
         assert "falls steadily" not in text
@@ -143,7 +144,7 @@ def test_sentences_follow_real_runs(q0, rates_):
     trend, why = speed_trend(cases), phase_split(cases)
     done = _stopped(cases)
     times = [c.stopping_time for c in done]
-    if len(done) >= 2 and not all(a < b for a, b in zip(times, times[1:])):
+    if len(done) >= 2 and not all(a < b for a, b in pairwise(times)):
         assert not trend.startswith("Yes")
         assert "make up the difference" not in why
 
@@ -152,7 +153,7 @@ def test_sentences_follow_real_runs(q0, rates_):
                        st.sampled_from(["order", "reversed", None]), max_size=6))
 def test_sweep_overview_names_each_angle_once_under_its_trend(trends):
     text = sweep_overview(trends)
-    for angle, trend in trends.items():
+    for angle in trends:
         assert text.count(f"{angle:g}°") == 1
     if not trends:
         assert "no impact angle" in text
