@@ -10,18 +10,140 @@ __all__ = ["DoublePendulum", "ParameterError", "ResistanceCoefficients", "Single
            "simulate_single", "simulate_double"]
 __version__ = "0.1.0"
 
+import re  # noqa: E402  (the cache key below; cheap, unlike numpy)
+
+
+# -- the compiled modules and the numba cache folder -------------------------------------------
+#
+# Read as text (a regular expression per line, a few milliseconds for the whole package: this
+# runs at every ``import granlib``, before the command line handles its first signal).
+
+# (each pattern starts with a literal, which the regular expression engine searches fast)
+_NUMBA_IMPORT = re.compile(r"(?:import|from)[ \t]+numba\b")
+_FROM_IMPORT = re.compile(r"from[ \t]+(\.+[\w.]*|granlib\b[\w.]*)[ \t]+import[ \t]+"
+                          r"(\([^)]*\)|[^\n]*)")
+_PLAIN_IMPORT = re.compile(r"import[ \t]+(granlib\.[\w.]+)")
+_TOP_LEVEL = re.compile(r"\n(?=[^\s#)\]}])")  # a line that starts a top-level statement
+_COMPILING = ("numba.", "njit", "register_jitable", "cfunc", "generated_jit")
+
+
+def _at_line_start(text, match):
+    start = text.rfind("\n", 0, match.start()) + 1
+    return not text[start:match.start()].strip()
+
+
+def _module_name(path, root):
+    return ".".join(("granlib", *path.relative_to(root).with_suffix("").parts)).removesuffix(
+        ".__init__")
+
+
+def _imports(text, name, is_package, modules):
+    """``(module, imported names)`` of each granlib import in ``text`` (module ``name``)."""
+    out = []
+    for match in _FROM_IMPORT.finditer(text):
+        if not _at_line_start(text, match):
+            continue
+        source, names = match.groups()
+        if source.startswith("."):
+            level = len(source) - len(source.lstrip("."))
+            package = name.split(".") if is_package else name.split(".")[:-1]
+            base = package[:len(package) - level + 1]
+            target = ".".join(base + ([source.lstrip(".")] if source.lstrip(".") else []))
+        else:
+            target = source
+        imported = [n.split(" as ")[0].strip() for n in "".join(
+            line.split("#")[0] for line in names.strip("()").splitlines(True)).split(",")]
+        submodules = [f"{target}.{n}" for n in imported if f"{target}.{n}" in modules]
+        if len(submodules) < len(imported):  # not only modules (``from . import forces``)
+            out.append((target, imported))
+        out.extend((m, []) for m in submodules)
+    out.extend((m.group(1), []) for m in _PLAIN_IMPORT.finditer(text) if _at_line_start(text, m))
+    return [(t, n) for t, n in out if t in modules]
+
+
+def _helpers(text):
+    """Top-level functions of a numba module that compile what they are given (``jit``,
+    ``make_euler_step`` ...): their body calls numba, or another such function."""
+    calls = {}
+    for chunk in _TOP_LEVEL.split(text):
+        if chunk.startswith("def "):
+            name = chunk[4:chunk.find("(")].strip()
+            calls[name] = chunk
+    found, grown = set(), True
+    while grown:
+        grown = False
+        for name, chunk in calls.items():
+            if name not in found and (any(word in chunk for word in _COMPILING)
+                                      or any(f"{h}(" in chunk for h in found)):
+                found.add(name)
+                grown = True
+    return found
+
+
+def compiled_modules(root=None) -> list:
+    """The source files (paths relative to ``root``, the package folder) of granlib's compiled
+    code: every module, at any depth, that imports numba or compiles its functions with such a
+    module's helpers (``@jit``, ``make_euler_step`` ...), and every granlib module that these
+    import (the functions and constants compiled code reaches: the generated modules, the
+    force law ...).
+
+    An edit of any other module (the command line, the sweeps, a study, a docstring there)
+    cannot change compiled machine code, so it keeps the compiled cache
+    (:func:`numba_cache_key`).
+    """
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent if root is None else Path(root)
+    files = {_module_name(p, root): p for p in sorted(root.rglob("*.py"))
+             if "__pycache__" not in p.parts and ".ipynb_checkpoints" not in p.parts}
+    texts = {n: p.read_text(encoding="utf-8", errors="replace") for n, p in files.items()}
+    imports = {n: _imports(t, n, files[n].name == "__init__.py", files)
+               for n, t in texts.items()}
+    numba_modules = {n for n, t in texts.items() if "numba" in t and any(
+        _NUMBA_IMPORT.match(line.lstrip()) for line in t.splitlines() if "numba" in line)}
+    helpers = {n: _helpers(texts[n]) for n in numba_modules}
+    compiled = set(numba_modules)
+    grown = True
+    while grown:  # a module using a helper of a compiled module (through an import)
+        grown = False
+        for name in set(files) - compiled:
+            if any(set(names) & helpers.get(target, set()) for target, names in imports[name]):
+                compiled.add(name)
+                grown = True
+    todo = list(compiled)
+    while todo:  # what compiled code imports, transitively
+        for target, _ in imports[todo.pop()]:
+            if target not in compiled:
+                compiled.add(target)
+                todo.append(target)
+    return sorted(files[n].relative_to(root).as_posix() for n in compiled)
+
+
+def numba_cache_key(root=None) -> str:
+    """A digest of the compiled modules' sources (:func:`compiled_modules`): the name of the
+    numba cache folder."""
+    import hashlib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent if root is None else Path(root)
+    digest = hashlib.sha256()
+    for relative in compiled_modules(root):
+        digest.update(relative.encode() + b"\0")
+        digest.update((root / relative).read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
 
 def _numba_cache_dir():
-    """Point numba's disk cache at a folder named after a hash of granlib's sources.
+    """Point numba's disk cache at a folder named after a hash of the compiled modules.
 
     numba keys a cached function on its own file only: a function of ``double.py`` that
     calls one of ``events.py`` keeps its old machine code after ``events.py`` changes (a
     ``git pull`` that edits one module would run stale code).  One folder per version of the
-    sources makes any change a fresh cache; the folders of other versions are removed once
-    unused for an hour.  A
-    ``NUMBA_CACHE_DIR`` set by the user is left alone.
+    compiled modules' sources (:func:`numba_cache_key`) makes any change there a fresh cache,
+    while an edit elsewhere (the command line, a sweep, a notebook) keeps it; the folders of
+    other versions are removed once unused for an hour.  A ``NUMBA_CACHE_DIR`` set by the user
+    is left alone.
     """
-    import hashlib
     import os
     import shutil
     import sys
@@ -31,14 +153,10 @@ def _numba_cache_dir():
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
     here = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for source in sorted(here.glob("*.py")):
-        digest.update(source.name.encode())
-        digest.update(source.read_bytes())
     base = here / "__pycache__"
     if not os.access(base if base.exists() else here, os.W_OK):
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granlib"
-    folder = base / f"numba-{digest.hexdigest()[:16]}"
+    folder = base / f"numba-{numba_cache_key(here)}"
     for old in base.glob("numba-*") if base.exists() else ():
         # another version's folder, unused for an hour (a process of it may still run)
         try:

@@ -1,0 +1,154 @@
+"""The numba cache folder is named after the compiled modules only (issue 20, item 6.3).
+
+numba keys a cached function on its own file: the folder's name
+(:func:`granlib.numba_cache_key`) must change with every module whose code is compiled or
+reached by compiled code, so that an edited callee never leaves a caller's stale machine code,
+and must not change with the others (the command line, the sweeps), so that editing them
+recompiles nothing.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import granlib
+
+PACKAGE = Path(granlib.__file__).resolve().parent
+
+# A fresh process runs every model and method, then lists the source file of everything that
+# compiled code is made of: each numba dispatcher's Python function, each register_jitable
+# function, and, through their globals and closures, the granlib functions and modules they
+# name (generated code, the force law, the packed-parameter constants ...).
+_REACHED = textwrap.dedent("""
+    import gc, inspect, json, sys, types
+    import numba
+    from numba.core.registry import CPUDispatcher
+    from numba.core.typing.templates import builtin_registry
+    from granlib.cases import run_case
+
+    for kind, method in (("single", "events"), ("single", "euler"), ("double", "events"),
+                         ("double", "heun"), ("double", "rk4")):
+        run_case(kind, {"t_max": 0.05}, method=method, until_rest=method == "events")
+    for n in (1, 3):
+        run_case("chain", {"n": n}, method="events", until_rest=True)
+    run_case("chain", {"n": 3, "t_max": 0.002, "step": 1e-5}, method="rk4")
+
+    files = set()
+
+    seen = set()
+
+    def walk(func):
+        func = getattr(func, "py_func", func)
+        if not isinstance(func, types.FunctionType) or id(func) in seen:
+            return
+        seen.add(id(func))
+        if not (func.__module__ or "").startswith("granlib"):
+            return
+        files.add(inspect.getsourcefile(func))
+        codes, names = [func.__code__], set()
+        while codes:
+            code = codes.pop()
+            names.update(code.co_names)
+            codes.extend(c for c in code.co_consts if isinstance(c, types.CodeType))
+        values = [func.__globals__[n] for n in names if n in func.__globals__]
+        values += [c.cell_contents for c in func.__closure__ or ()]
+        for value in values:
+            if isinstance(value, types.ModuleType):
+                if value.__name__.startswith("granlib"):
+                    files.add(value.__file__)
+            elif isinstance(value, (types.FunctionType, CPUDispatcher)):
+                walk(value)
+            elif getattr(type(value), "__module__", "").startswith("granlib"):
+                files.add(sys.modules[type(value).__module__].__file__)
+
+    for obj in gc.get_objects():
+        if isinstance(obj, CPUDispatcher):
+            walk(obj)
+    for func, _ in builtin_registry.globals:
+        walk(func)
+    print(json.dumps(sorted(files)))
+""")
+
+
+def test_every_module_of_compiled_code_is_in_the_key():
+    done = subprocess.run([sys.executable, "-c", _REACHED], capture_output=True, text=True,
+                          timeout=900, check=True)
+    reached = {Path(f).resolve().relative_to(PACKAGE).as_posix()
+               for f in json.loads(done.stdout.splitlines()[-1])}
+    assert {"forces.py", "_generated.py", "_generated_chain.py", "dopri.py"} <= reached
+    missing = reached - set(granlib.compiled_modules())
+    assert not missing, f"compiled code reaches modules the cache key leaves out: {missing}"
+
+
+def test_every_module_that_imports_numba_is_in_the_key():
+    import ast
+
+    importing = set()
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            if any(n == "numba" or n.startswith("numba.") for n in names):
+                importing.add(path.relative_to(PACKAGE).as_posix())
+    assert importing, "no module imports numba: the scan is broken"
+    assert importing <= set(granlib.compiled_modules())
+
+
+@pytest.fixture()
+def copy(tmp_path):
+    """A copy of the package's sources to edit."""
+    root = tmp_path / "granlib"
+    shutil.copytree(PACKAGE, root, ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def _edit(path, old, new):
+    text = path.read_text()
+    assert old in text, f"{old!r} not in {path.name}"
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_edits_outside_compiled_code_keep_the_folder(copy):
+    key = granlib.numba_cache_key(copy)
+    assert key == granlib.numba_cache_key(PACKAGE)
+    _edit(copy / "cli.py", '"""Command line:', '"""The command line:')
+    (copy / "cli.py").write_text((copy / "cli.py").read_text() + "\n# a comment\n")
+    _edit(copy / "sweep.py", "def ", "def _added():\n    return 1\n\n\ndef ")
+    _edit(copy / "cases.py", '"""One simulation case', '"""A simulation case')
+    assert granlib.numba_cache_key(copy) == key
+
+
+@pytest.mark.parametrize("module", ["forces.py", "_generated.py", "_generated_chain.py",
+                                    "events.py", "dopri.py", "single.py", "chain.py"])
+def test_an_edit_of_a_compiled_module_changes_the_folder(copy, module):
+    key = granlib.numba_cache_key(copy)
+    (copy / module).write_text((copy / module).read_text() + "\n# edited\n")
+    assert granlib.numba_cache_key(copy) != key
+
+
+def test_the_scan_is_recursive_over_subpackages(copy):
+    # issue 23 moves modules into subpackages: a compiled module there, and what it imports
+    (copy / "models").mkdir()
+    (copy / "models" / "__init__.py").write_text("")
+    (copy / "models" / "table.py").write_text("SCALE = 2.0\n")
+    (copy / "models" / "law.py").write_text(
+        "from numba import njit\n\nfrom .table import SCALE\n\n\n@njit(cache=True)\n"
+        "def law(x):\n    return SCALE * x\n")
+    (copy / "models" / "user.py").write_text(
+        "from ..integrators import jit\nfrom granlib.models import law\n\n\n@jit\n"
+        "def twice(x):\n    return law.law(x)\n")
+    (copy / "models" / "plain.py").write_text("from ..double import simulate_double\n")
+    modules = granlib.compiled_modules(copy)
+    assert {"models/law.py", "models/table.py", "models/user.py"} <= set(modules)
+    assert "models/plain.py" not in modules
+    assert "cli.py" not in modules and "sweep.py" not in modules
+    key = granlib.numba_cache_key(copy)
+    (copy / "models" / "table.py").write_text("SCALE = 3.0\n")
+    assert granlib.numba_cache_key(copy) != key
