@@ -7,7 +7,7 @@ continuous extension (Hairer, Nørsett & Wanner, *Solving Ordinary Differential 
 2nd ed., Springer 1993, Sec. II.10, code DOP853), as scipy implements it in
 ``scipy/integrate/_ivp/rk.py`` (class ``DOP853``), ``common.py`` (``select_initial_step``,
 the RMS norm) and ``ivp.py`` (``find_active_events``, ``handle_events``).  The tableau is
-scipy's own (imported from ``scipy.integrate._ivp.dop853_coefficients``); the algorithm is
+scipy's own (read from ``scipy/integrate/_ivp/dop853_coefficients.py``); the algorithm is
 written out here:
 
 * 12 stages per step attempt, the step's end state from the 8th-order weights, and one more
@@ -76,7 +76,9 @@ time in one step the order is the events' order (scipy's argsort leaves it unspe
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import sys
 import warnings
 
 import numba
@@ -84,7 +86,31 @@ import numpy as np
 from numba import types
 from numba.experimental import function_type as _function_type
 from numba.extending import typeof_impl
-from scipy.integrate._ivp import dop853_coefficients as _coefficients
+
+
+def _scipy_tableau():
+    """scipy's module ``scipy.integrate._ivp.dop853_coefficients``, without ``scipy.integrate``.
+
+    Importing it by name would import the package ``scipy.integrate`` first (solve_ivp, the
+    quadratures, scipy.optimize, scipy.special: about 0.3 s, a third of a short command's
+    run), none of which this integrator uses; the file itself imports only numpy.
+    """
+    name = "scipy.integrate._ivp.dop853_coefficients"
+    if name in sys.modules:
+        return sys.modules[name]
+    try:
+        scipy_dir = importlib.util.find_spec("scipy").submodule_search_locations[0]
+        spec = importlib.util.spec_from_file_location(
+            "granlib._dop853_coefficients",
+            f"{scipy_dir}/integrate/_ivp/dop853_coefficients.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    except (AttributeError, ImportError, OSError, TypeError):  # an unusual install
+        return importlib.import_module(name)
+    return module
+
+
+_coefficients = _scipy_tableau()
 
 __all__ = ["FUNC_SIG", "solve", "integrate", "compiled", "CompiledFunction", "no_events",
            "DopriResult", "DenseSolution", "STATUS_MESSAGES", "EPS"]
