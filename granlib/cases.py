@@ -28,7 +28,8 @@ from .params import (
 __all__ = ["INPUTS", "COEFFICIENTS", "METHODS", "defaults", "run_case", "validate_case",
            "check_inputs", "summary_keys", "model_version", "is_fixed_step", "case_summary",
            "CHAIN_INPUTS", "CHAIN_LISTS", "CHAIN_MAX_LINKS", "chain_defaults", "resolve_chain",
-           "chain_cells", "chain_input_names", "chain_entry_names", "CHAIN_DEFAULTS_TEXT"]
+           "chain_cells", "chain_input_names", "chain_entry_names", "CHAIN_DEFAULTS_TEXT",
+           "estimate_seconds"]
 
 #: Coefficient inputs: name (also the record field) -> help.
 COEFFICIENTS = {
@@ -546,3 +547,43 @@ def _run_chain(inputs, method, until_rest):
         used["step"] = None
     summary["parameters"] = {**used, "method": method, "until_rest": until_rest}
     return result, summary
+
+
+# -- work estimate ----------------------------------------------------------------------------
+
+#: Rough cost of one fixed step (s) and of one event-driven case (s) on this kind of machine
+#: (README "Speed": 1e8 Euler steps take ~10 s, RK4 ~30 s; an events case well under 0.1 s).
+_STEP_COST = {"euler": 1e-7, "rk4": 3e-7, "heun": 2e-7}
+_EVENTS_COST = {"single": 0.02, "double": 0.1}
+
+
+def estimate_seconds(kind: str, cases: list, method: str, jobs: int) -> float:
+    """A rough wall-clock estimate (s) of computing ``cases`` on ``jobs`` processes."""
+    if kind == "chain":
+        return _estimate_chain(cases, method, jobs)
+    base = defaults(kind)
+    if is_fixed_step(method):
+        cost = _STEP_COST.get(method, 3e-7)
+        work = sum(min(c.get("t_max", base["t_max"]) / c.get("step", base["step"]), 1e8)
+                   for c in cases) * cost
+    else:
+        work = len(cases) * _EVENTS_COST[kind]
+    return work / max(1, min(jobs, len(cases)))
+
+
+def _estimate_chain(cases, method, jobs):
+    """A chain's estimate: the double pendulum's costs scaled by n / 2 (an events case) and
+    n (a fixed step, whose linear solve grows with n)."""
+    work = 0.0
+    for c in cases:
+        try:
+            links = int(chain_cells(c)["n"])
+        except (TypeError, ValueError):
+            links = 2
+        if is_fixed_step(method):
+            t_max = c.get("t_max", CHAIN_INPUTS["t_max"][0])
+            step = c.get("step", CHAIN_INPUTS["step"][0])
+            work += min(t_max / step, 1e8) * _STEP_COST.get(method, 3e-7) * links
+        else:
+            work += _EVENTS_COST["double"] * links / 2
+    return work / max(1, min(jobs, len(cases)))

@@ -5,11 +5,19 @@ input ends with exit code 2 and one line on stderr naming the parameter and its 
 ``--json`` prints one JSON object.  ``sweep`` takes each input as a value, a comma list or
 ``START:STOP:N`` and writes one CSV row per case.
 
-Signals.  This process only parses, validates, prints and writes files; every computation runs
-on worker processes (:class:`granlib.sweep.WorkerPool`), even ``single`` and ``sweep --jobs
-1``, because a compiled loop cannot be interrupted from inside.  On SIGINT or SIGTERM the
-workers are killed at once, a temporary file being written is removed, one line is printed and
-the exit code is 130 (SIGINT) or 143 (SIGTERM).
+Signals.  A compiled loop cannot be interrupted from inside: a signal is handled when the
+compiled call returns.  So a run that can last (``reproduce``, ``sweep``, ``uq``, a fixed-step
+run of many steps, an until-rest run with a long ``--t-max``) runs on a worker process
+(:class:`granlib.sweep.WorkerPool`) that the signal handler kills at once, even ``sweep --jobs
+1``.  A ``single``, ``double`` or ``chain`` run predicted (:func:`predicted_seconds`) to
+compute for at most :data:`IN_PROCESS_SECONDS` runs in this process: every ``--method
+events`` run (an until-rest one up to five times the default ``--t-max``) and the single
+pendulum's Euler at its default step.  That saves the worker's start (about a second: a new
+interpreter that imports numpy and numba and loads the compiled code again); the output is the
+same.  On SIGINT or SIGTERM the workers are killed at once, a temporary file being written is
+removed, one line is printed and the exit code is 130 (SIGINT) or 143 (SIGTERM); in this
+process that happens as soon as the running compiled call returns, within about
+:data:`IN_PROCESS_SECONDS`.
 """
 
 from __future__ import annotations
@@ -67,7 +75,9 @@ from .cases import (  # noqa: E402
     METHODS,
     case_summary,
     chain_entry_names,
+    estimate_seconds,
     flag,
+    is_fixed_step,
     validate_case,
 )
 from .params import ParameterError  # noqa: E402
@@ -78,6 +88,12 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+
+#: A ``single``/``double``/``chain`` run predicted (:func:`predicted_seconds`) to compute for at
+#: most this long (s) runs in this process; a longer one on a worker process that a signal
+#: kills at once.  In this process a signal waits for the compiled call that runs: this bounds
+#: the wait, while a worker would add about a second to every run.
+IN_PROCESS_SECONDS = 0.1
 
 #: Above this estimated run time (s) a sweep needs ``--yes``.
 CONFIRM_SECONDS = 600.0
@@ -450,11 +466,62 @@ def _print_summary(kind, s):
               f"{s['z_tip_max'] * 1e3:.2f} mm")
 
 
+#: The predicted compute time (s) of one event-driven run to its stopping time: its work grows
+#: with the regimes it follows (at most ``max_switches``), not with the time simulated; 1 to 6
+#: ms measured on the project's 2-core machine (the single and double pendulum, chains of 1 to
+#: 6 links, with until-rest to a 100 s limit), three times the slowest here.
+EVENTS_SECONDS = 0.02
+
+
+def predicted_seconds(kind: str, inputs: dict, method: str, until_rest: bool) -> float:
+    """The predicted compute time (s) of one ``single``, ``double`` or ``chain`` run.
+
+    Parameters
+    ----------
+    kind : {"single", "double", "chain"}
+        The model.
+    inputs : dict
+        The run's inputs by name (missing ones take their defaults).
+    method : str
+        The method.
+    until_rest : bool
+        Whether the run goes on to rest.
+
+    Returns
+    -------
+    float
+        A fixed-step run: :func:`granlib.cases.estimate_seconds` (its steps up to ``t_max``
+        times a step's cost).  An event-driven run: :data:`EVENTS_SECONDS`, an until-rest
+        run's scaled by ``t_max`` over its default (it follows the swings up to ``t_max``).
+    """
+    if is_fixed_step(method):
+        return estimate_seconds(kind, [inputs], method, 1)
+    seconds = EVENTS_SECONDS
+    if until_rest:
+        default = (CHAIN_INPUTS if kind == "chain" else INPUTS[kind])["t_max"][0]
+        t_max = inputs.get("t_max")
+        seconds *= max(1.0, (default if t_max is None else t_max) / default)
+    return seconds
+
+
+def _compute(kind, inputs, method, until_rest):
+    """The run's summary, computed here when it is short, else on a worker process."""
+    job = (kind, inputs, method, until_rest)
+    if predicted_seconds(kind, inputs, method, until_rest) > IN_PROCESS_SECONDS:
+        return _in_worker(case_summary, job)
+    try:
+        return case_summary(job)
+    except ParameterError:
+        raise
+    except Exception as exc:  # as the worker path reports it (one line, exit code 1)
+        raise _Failure(f"{type(exc).__name__}: {exc}") from None
+
+
 def _run_model(args):
     kind = args.command
     inputs = _inputs(args, kind)
     validate_case(kind, inputs, args.method, args.until_rest)
-    summary = _in_worker(case_summary, (kind, inputs, args.method, args.until_rest))
+    summary = _compute(kind, inputs, args.method, args.until_rest)
     if args.json:
         print(json.dumps(summary, indent=2, allow_nan=False))
     else:
@@ -501,7 +568,7 @@ def _print_chain_summary(s):
 def _run_chain(args):
     inputs = _chain_inputs(args)
     validate_case("chain", inputs, args.method, args.until_rest)
-    summary = _in_worker(case_summary, ("chain", inputs, args.method, args.until_rest))
+    summary = _compute("chain", inputs, args.method, args.until_rest)
     if args.json:
         print(json.dumps(summary, indent=2, allow_nan=False))
     else:
@@ -510,7 +577,7 @@ def _run_chain(args):
 
 
 class _Failure(Exception):
-    """A computation failed on a worker (a defect of granlib, not of the input)."""
+    """A computation failed (a defect of granlib, not of the input)."""
 
 
 def _in_worker(func, arg):

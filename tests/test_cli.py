@@ -96,3 +96,93 @@ def test_reproduce_prints_the_papers_values_and_the_paper_method_matches_them(ca
             assert f"{float(fixed):.6f}" == f"{printed[key]:.6f}", (model, rate, method)
             seen.add(key)
     assert seen == set(printed)
+
+
+# -- where a run computes: in this process when short, on a worker when it can last ---------
+
+QUICK = [["single", "--q0", "30", "--dq0", "-3"], ["single", "--method", "euler"], ["double"],
+         ["double", "--until-rest"], ["chain", "--n", "3"], ["chain", "--n", "1"]]
+LONG = [["double", "--method", "rk4"], ["double", "--method", "heun"],
+        ["single", "--method", "euler", "--step", "2e-8"],
+        ["single", "--until-rest", "--t-max", "100"], ["chain", "--method", "heun"],
+        ["chain", "--until-rest", "--t-max", "50"]]
+
+
+def _no_worker(func, arg):
+    raise AssertionError(f"a short run went to a worker: {arg}")
+
+
+@pytest.mark.parametrize("argv", QUICK)
+def test_a_short_run_computes_in_this_process(capsys, monkeypatch, argv):
+    import granlib.cli as cli
+
+    monkeypatch.setattr(cli, "_in_worker", _no_worker)
+    code, out, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    assert json.loads(out)["status"] in (0, 7)
+
+
+@pytest.mark.parametrize("argv", LONG)
+def test_a_run_that_can_last_goes_to_a_worker(capsys, monkeypatch, argv):
+    import granlib.cli as cli
+
+    jobs = []
+
+    def worker(func, arg):  # records the job instead of computing it
+        jobs.append(arg)
+        raise cli._Failure("not computed in this test")
+
+    monkeypatch.setattr(cli, "_in_worker", worker)
+    monkeypatch.setattr(cli, "case_summary", _no_worker)
+    code, _, err = run(capsys, *argv, "--json")
+    assert code == 1 and "not computed in this test" in err
+    assert len(jobs) == 1 and jobs[0][0] == argv[0]
+
+
+def test_the_prediction_grows_with_the_steps_and_the_until_rest_time_limit():
+    from granlib.cli import IN_PROCESS_SECONDS, predicted_seconds
+
+    assert predicted_seconds("single", {"t_max": 2.0, "step": 2e-5}, "euler", False) \
+        <= IN_PROCESS_SECONDS < predicted_seconds("single", {"t_max": 2.0, "step": 2e-7},
+                                                  "euler", False)
+    short = predicted_seconds("double", {"t_max": 1.0}, "events", True)
+    assert short <= IN_PROCESS_SECONDS
+    assert predicted_seconds("double", {"t_max": 10.0}, "events", True) == 10 * short
+    assert predicted_seconds("double", {"t_max": 10.0}, "events", False) == short
+    assert predicted_seconds("chain", {"n": 6}, "events", False) <= IN_PROCESS_SECONDS
+    assert predicted_seconds("chain", {"n": 2}, "rk4", False) > IN_PROCESS_SECONDS
+
+
+def test_in_this_process_and_on_a_worker_the_json_is_the_same(capsys, monkeypatch):
+    import granlib.cli as cli
+
+    argvs = [["single", "--q0", "30", "--dq0", "-3", "--until-rest"],
+             ["double", "--dq10", "-3", "--dq20", "-3"], ["chain", "--n", "3"],
+             ["single", "--method", "euler"]]
+    here = []
+    for argv in argvs:
+        code, out, err = run(capsys, *argv, "--json")
+        assert code == 0, err
+        here.append(out)
+    used = []
+    real = cli._in_worker
+    monkeypatch.setattr(cli, "_in_worker", lambda func, arg: used.append(arg) or real(func, arg))
+    monkeypatch.setattr(cli, "IN_PROCESS_SECONDS", -1.0)  # every run on a worker
+    for argv, out in zip(argvs, here, strict=True):
+        code, there, err = run(capsys, *argv, "--json")
+        assert code == 0, err
+        assert there == out, argv
+    assert len(used) == len(argvs)
+
+
+def test_a_failure_in_this_process_is_one_line_and_exit_1(capsys, monkeypatch):
+    import granlib.cli as cli
+
+    def broken(job):
+        raise ValueError("a defect")
+
+    monkeypatch.setattr(cli, "case_summary", broken)
+    code, out, err = run(capsys, "single")
+    assert code == 1 and out == ""
+    assert err.splitlines() == ["granlib: internal error (a defect of granlib, please report "
+                                "it): ValueError: a defect"]

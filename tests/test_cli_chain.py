@@ -1,9 +1,9 @@
 """``python -m granlib chain`` and ``sweep chain`` (issue 11, "Command line").
 
 Most checks run in this process (validation, the flags' mapping, ``run_case``, ``run_sweep``
-with one job); a few go through the real command line, whose computation runs on a spawned
-worker process (a few seconds each: the worker imports numpy and numba), and three through
-real ``python -m granlib`` processes that receive signals.
+with one job); a few go through the real command line (an events run computes in its process,
+a long fixed-step run on a spawned worker process), and three through real ``python -m
+granlib`` processes that receive signals.
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
 """Signals: Ctrl-C or SIGTERM stops any command within a second, with one line, exit 130/143,
-no file and no process left; workers die with a SIGKILLed parent (issue 10 §1-§2).
+no file and no process left; workers die with a SIGKILLed parent (issue 10 §1-§2).  A long run
+computes on a worker; a short one in the command's process, where a signal inside a compiled
+call is handled as the call returns (issue 20, item 6).
 
 Real signals are sent to real ``python -m granlib`` processes at random moments of long
 compiled loops (explicit Euler / RK4 at a 2e-8 s step).  The moments start 0.3 s after the
@@ -152,3 +154,55 @@ def test_sigterm_during_the_final_write_keeps_an_earlier_file(tmp_path):
     assert proc.returncode == 143, proc.stderr
     assert os.listdir(tmp_path) == ["out.csv"]
     assert (tmp_path / "out.csv").read_text() == "earlier\n"
+
+
+@pytest.mark.parametrize("command", ["single", "double"])
+def test_a_long_run_computes_on_a_worker(tmp_path, command):
+    proc = _start(LONG[command], tmp_path)
+    try:
+        end = time.monotonic() + 30
+        workers = []
+        while time.monotonic() < end and not workers and proc.poll() is None:
+            time.sleep(0.1)
+            workers = [p for p in _children(proc.pid) if b"resource_tracker" not in _cmdline(p)]
+        assert workers, "a long run started no worker process"
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 130, err
+
+
+# A short run computes in the command's own process (granlib.cli.IN_PROCESS_SECONDS): a signal
+# that arrives inside one of its compiled calls is handled when the call returns.  The run
+# below is a short one to the command line, made long inside (an Euler loop of 3e6 steps, ~1 s
+# in one compiled call) by the test; a helper process sends the signal 0.2 s into that call.
+_IN_PROCESS = textwrap.dedent("""
+    import os, subprocess, sys
+    import granlib.single as single
+
+    real = single.simulate_single
+
+    def simulate_single(q0, dq0, model, **options):
+        real(q0, dq0, model, method="euler", step=1e-5, t_max=0.01)  # compiled and loaded
+        subprocess.Popen(["sh", "-c", f"sleep 0.2; kill -SIGNAME {os.getpid()}"])
+        result = real(q0, dq0, model, method="euler", step=1e-7, t_max=0.3)
+        print("granlib: not interrupted", file=sys.stderr)  # the handler exits before this
+        return result
+
+    single.simulate_single = simulate_single
+    from granlib.cli import main
+    sys.exit(main(["single", "--beta", "1e12", "--json"]))
+""")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_inside_a_compiled_call_of_an_in_process_run(tmp_path, sig):
+    name = "INT" if sig == signal.SIGINT else "TERM"
+    proc = subprocess.run([sys.executable, "-c", _IN_PROCESS.replace("SIGNAME", name)],
+                          cwd=tmp_path, capture_output=True, timeout=120)
+    err = proc.stderr.decode()
+    assert proc.returncode == 128 + sig, err
+    assert err.splitlines() == [f"granlib: interrupted by SIG{name}; no output file was "
+                                f"written"]
+    assert proc.stdout == b""                          # no result printed after the signal
+    assert os.listdir(tmp_path) == []
