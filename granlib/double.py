@@ -68,6 +68,7 @@ from .integrators import (
     instability_tolerance,
     jit,
     make_rk4_step,
+    put_column,
     track_extremes,
 )
 from .params import (
@@ -409,13 +410,13 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
     ts = np.empty(n_rec)
     ys = np.empty((4, n_rec))
     ts[0] = 0.0
-    ys[:, 0] = y0
+    put_column(ys, 0, y0)
     k = 1
     y = y0.copy()
     y_new = y0.copy()
     ext = np.empty((4, 9))
     for j in range(9):
-        ext[:, j] = y0
+        put_column(ext, j, y0)
     z_best, _, vx, vz = _kinematics(y0, p)
     sx_old = K.sign(vx)
     sz_old = K.sign(vz)
@@ -456,7 +457,7 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
                 status = 5
             if status != 1 or n % record_every == 0 or n == n_max:
                 ts[k] = t_n
-                ys[:, k] = y
+                put_column(ys, k, y)
                 k += 1
             if status != 1 or n == n_max:
                 break
@@ -470,18 +471,22 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
             # the step is too coarse for stability: end at y, the last stable state
             if n > 0 and n % record_every != 0:
                 ts[k] = t_n
-                ys[:, k] = y
+                put_column(ys, k, y)
                 k += 1
             status = 5
             break
         if abs(y_new[2]) < threshold and abs(y_new[3]) < threshold:
             # criterion at the end of step n + 1: finish it now (its kinematics are needed for
             # the tip check and the counts) rather than take one more step
-            y[:] = y_new
+            for r in range(4):
+                y[r] = y_new[r]
             n += 1
             n_max = n
             continue
-        y[:] = y_new
+        # (copies as loops here and below: a slice assignment compiles slowly, and a call of
+        # a helper at every step costs run time)
+        for r in range(4):
+            y[r] = y_new[r]
         n += 1
     t_end = t_max if n == n_last else n * h
     return status, t_end, y, ts[:k], ys[:, :k], n, ext, flips_x, flips_z

@@ -17,7 +17,13 @@ import numpy as np
 from numba.extending import register_jitable
 
 from .dynamics import kernels
-from .integrators import ENERGY_CHECK_EVERY, JOINT_IN_BED, jit, track_extremes
+from .integrators import (
+    ENERGY_CHECK_EVERY,
+    JOINT_IN_BED,
+    jit,
+    put_column,
+    track_extremes,
+)
 
 __all__ = ["SCHEMES", "runner", "JOINT_IN_BED"]
 
@@ -81,11 +87,11 @@ def runner(n: int):
         ts = np.empty(n_rec)
         ys = np.empty((size, n_rec))
         ts[0] = 0.0
-        ys[:, 0] = y0
+        put_column(ys, 0, y0)
         kk = 1
         ext = np.empty((size, 4 * n + 1))
         for j in range(4 * n + 1):
-            ext[:, j] = y0
+            put_column(ext, j, y0)
         z_best = 0.0
         y = y0.copy()
         w = np.empty((6, size))
@@ -111,13 +117,17 @@ def runner(n: int):
             if not finite:
                 status = 5
                 break
-            y_prev[:] = y
-            y[:] = y_new
+            # (copies as loops: a slice assignment compiles slowly, ~0.4 s each, and a call of
+            # a helper at every step costs run time)
+            for j in range(size):
+                y_prev[j] = y[j]
+                y[j] = y_new[j]
             i += 1
             z, deepest, e = rate_into(y, p, w[0], M, b)  # stage 1 of the next step
             if (i % ENERGY_CHECK_EVERY == 1 or i == n_last) and e > e_min + energy_tol:
                 status = 5  # end at the last state before the energy rose
-                y[:] = y_prev
+                for j in range(size):
+                    y[j] = y_prev[j]
                 i -= 1
                 break
             e_min = min(e_min, e)
@@ -138,7 +148,7 @@ def runner(n: int):
                     status = 0
             if status != 1 or i % record_every == 0 or i == n_last:
                 ts[kk] = t_new
-                ys[:, kk] = y
+                put_column(ys, kk, y)
                 kk += 1
             if status != 1:
                 break
@@ -148,7 +158,7 @@ def runner(n: int):
             t_end = t_max if i == n_last else i * h
             if ts[kk - 1] != t_end:
                 ts[kk] = t_end
-                ys[:, kk] = y
+                put_column(ys, kk, y)
                 kk += 1
         else:
             t_end = ts[kk - 1]

@@ -33,7 +33,8 @@ __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "Simulati
            "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
            "guarded_solve_ivp",
            "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",
-           "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL"]
+           "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL",
+           "put_column"]
 
 #: Classical RK4 tableau ``(A, b, c)``; the compiled step below implements exactly this.
 RK4_TABLEAU = (
@@ -82,6 +83,16 @@ def make_rk4_step(rhs):
     return _named(step, rhs, "rk4_step")
 
 
+@register_jitable
+def put_column(a, k, y):
+    """``a[:, k] = y`` as a loop: numba compiles a slice assignment slowly (~0.4 s of CPU each
+    on a fresh install, and the fixed-step loops have a dozen), a loop in a few ms; a copy
+    either way.  Not inlined (inlining costs compile time too): the loops call it to record a
+    state, not at every step."""
+    for r in range(y.size):
+        a[r, k] = y[r]
+
+
 @register_jitable(inline="always")
 def track_extremes(y, z, ext, z_best):
     """Keep in ``ext`` (m, 2m + 1) the states of smallest and largest ``y[j]`` (columns 2j,
@@ -91,11 +102,11 @@ def track_extremes(y, z, ext, z_best):
     m = y.size
     for j in range(m):
         if y[j] < ext[j, 2 * j]:
-            ext[:, 2 * j] = y
+            put_column(ext, 2 * j, y)
         if y[j] > ext[j, 2 * j + 1]:
-            ext[:, 2 * j + 1] = y
+            put_column(ext, 2 * j + 1, y)
     if z > z_best:
-        ext[:, 2 * m] = y
+        put_column(ext, 2 * m, y)
     return max(z, z_best)  # (no rebinding inside a branch: the function is inlined)
 
 
@@ -264,8 +275,6 @@ def missed_crossing(sol, t0, t_end, checks, tol=1e-12, samples=SCAN_SAMPLES):
     ``(g, label)`` with ``g(y) >= 0`` on the allowed side.  The first sample where some
     ``g < -tol`` brackets the crossing, located with brentq.  Returns ``(t, y, label)`` or None.
     """
-    from scipy.optimize import brentq
-
     at = lambda s: np.asarray(sol.sol(s), dtype=float).reshape(-1)  # noqa: E731
     knots = np.append(sol.t[(sol.t > t0) & (sol.t < t_end)], t_end)
     prev = t0
@@ -275,6 +284,8 @@ def missed_crossing(sol, t0, t_end, checks, tol=1e-12, samples=SCAN_SAMPLES):
         for s, y in zip(times, states, strict=True):
             for g, label in checks:
                 if g(y) < -tol:
+                    from scipy.optimize import brentq  # here: scipy.optimize takes 0.2 s
+
                     f = lambda u, g=g: g(at(u))  # noqa: E731
                     root = prev if f(prev) <= 0.0 else brentq(f, prev, s, xtol=1e-15,
                                                               rtol=4 * np.finfo(float).eps)
@@ -296,8 +307,6 @@ def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, 
     the crossing (brentq, as :func:`missed_crossing` does).  Returns ``(t, y, label)`` or
     None.
     """
-    from scipy.optimize import brentq
-
     from .dopri import compiled, scan_checks
 
     d = sol.sol
@@ -315,6 +324,10 @@ def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, 
                                          j, c, n_events)
         if not found:
             return None
+        # imported only here, where a crossing was found: importing scipy.optimize takes 0.2 s,
+        # a short command's run time
+        from scipy.optimize import brentq
+
         g, label = checks[c][3], checks[c][4]
         f = lambda u, g=g: g(at(u))  # noqa: E731
         root = prev if f(prev) <= 0.0 else brentq(f, prev, s, xtol=1e-15,

@@ -44,6 +44,7 @@ from .integrators import (
     make_euler_step,
     missed_crossing,
     missed_crossing_compiled,
+    put_column,
     track_extremes,
     trimmed,
 )
@@ -154,7 +155,7 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
     ts = np.empty(n_rec)
     ys = np.empty((2, n_rec))
     ts[0] = t0
-    ys[:, 0] = y0
+    put_column(ys, 0, y0)
     k = 1
     y = y0.copy()
     t = t0
@@ -162,7 +163,7 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
     armed = g * direction < 0.0
     ext = np.empty((2, 5))
     for j in range(5):
-        ext[:, j] = y0
+        put_column(ext, j, y0)
     z_best = _ztip(y0, p)
     for i in range(n_max):
         last = i == n_max - 1
@@ -176,7 +177,7 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
             energy[0] = min(energy[0], e)
         if unstable:
             ts[k] = t
-            ys[:, k] = y
+            put_column(ys, k, y)
             return 5, t, y, ts[: k + 1], ys[:, : k + 1], i, ext
         z_new, _, _, g_new = K.single_kinematics(y_new[0], y_new[1], p[_L], p[_Q0])
         if armed and g_new * direction >= 0.0:
@@ -184,12 +185,12 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
             y_e = y + theta * (y_new - y)
             t_e = t + theta * h_i
             ts[k] = t_e
-            ys[:, k] = y_e
+            put_column(ys, k, y_e)
             z_best = track_extremes(y_e, _ztip(y_e, p), ext, z_best)
             e = _energy(y_e, p)
             if e > energy[0] + energy[1]:
                 ts[k] = t
-                ys[:, k] = y
+                put_column(ys, k, y)
                 return 5, t, y, ts[: k + 1], ys[:, : k + 1], i, ext
             energy[0] = min(energy[0], e)
             return 0, t_e, y_e, ts[: k + 1], ys[:, : k + 1], i + 1, ext
@@ -197,10 +198,10 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
         if z_new < 0.0:
             if _energy(y_new, p) > energy[0] + energy[1]:
                 ts[k] = t
-                ys[:, k] = y
+                put_column(ys, k, y)
                 return 5, t, y, ts[: k + 1], ys[:, : k + 1], i, ext
             ts[k] = t_new
-            ys[:, k] = y_new
+            put_column(ys, k, y_new)
             return 2, t_new, y_new, ts[: k + 1], ys[:, : k + 1], i + 1, ext
         if g_new * direction < 0.0:
             armed = True
@@ -209,11 +210,11 @@ def _euler_phase(y0, t0, h, t_max, p, sgn_x, sgn_z, direction, record_every, ene
         g = g_new
         if (i + 1) % record_every == 0:
             ts[k] = t
-            ys[:, k] = y
+            put_column(ys, k, y)
             k += 1
     if n_max % record_every != 0:  # else the last step is recorded already
         ts[k] = t
-        ys[:, k] = y
+        put_column(ys, k, y)
         k += 1
     return 1, t, y, ts[:k], ys[:, :k], n_max, ext
 
