@@ -12,7 +12,6 @@ __version__ = "0.1.0"
 
 import re  # noqa: E402  (the cache key below; cheap, unlike numpy)
 
-
 # -- the compiled modules and the numba cache folder -------------------------------------------
 #
 # Read as text (a regular expression per line, a few milliseconds for the whole package: this

@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba.extending import register_jitable
 
@@ -117,20 +118,27 @@ def pack(model: DoublePendulum, q10: float, q20: float) -> np.ndarray:
 # compiled model
 # --------------------------------------------------------------------------------------------
 
-@register_jitable(inline="always")
+# The small functions of the step are inlined where they are called, as numba IR before type
+# inference (``njit(inline="always")``), not as typed overloads (``register_jitable(inline=
+# "always")``): the typed inliner runs numba's untyped passes again and retypes the caller at
+# every call site, nested ones included, which took 5 s of CPU to compile one RK4 step on a
+# fresh install.  The machine code is the same.
+_inline = numba.njit(inline="always")
+
+@_inline
 def _solve2(a11, a12, a21, a22, r1, r2):
     """(x1, x2) solving [[a11, a12], [a21, a22]] x = r by Cramer's rule."""
     det = a11 * a22 - a12 * a21
     return (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
 
 
-@register_jitable(inline="always")
+@_inline
 def _kinematics(y, p):
     """(z_tip, L_E, V_Ex, V_Ez) for the state ``y``."""
     return K.double_kinematics(y[0], y[1], y[2], y[3], p[_L1], p[_L2], p[_Q10], p[_Q20])
 
 
-@register_jitable(inline="always")
+@_inline
 def _law(sgn_x, sgn_z, z, vx, vz, q2, p):
     """Resistance (F_x, F_z) (N) of Eq. (1)-(4) at E with the given signs (0 if switched off)."""
     if p[_ON] == 0.0:
@@ -140,7 +148,7 @@ def _law(sgn_x, sgn_z, z, vx, vz, q2, p):
                               p[_ETAVW], p[_LAMW])
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz):
     """(q1'', q2'') of Eq. (6)-(7), the sign law evaluated at the given signs, tip depth z and
     velocity (vx, vz) of E."""
@@ -150,21 +158,21 @@ def _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz):
     return _solve2(a11, a12, a21, a22, b1 + B11 * fx + B12 * fz, b2 + B21 * fx + B22 * fz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel(q1, q2, dq1, dq2, p, sgn_x, sgn_z):
     """(q1'', q2'') of Eq. (6)-(7) with the sign law evaluated at the given signs."""
     z, _, vx, vz = K.double_kinematics(q1, q2, dq1, dq2, p[_L1], p[_L2], p[_Q10], p[_Q20])
     return _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel_sign(q1, q2, dq1, dq2, p):
     """(q1'', q2'') with the signs of V_E evaluated at this state, ``Sign[V_E]``."""
     z, _, vx, vz = K.double_kinematics(q1, q2, dq1, dq2, p[_L1], p[_L2], p[_Q10], p[_Q20])
     return _accel_at(q1, q2, dq1, dq2, p, K.sign(vx), K.sign(vz), z, vx, vz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _rate(y, dd1, dd2):
     """dy/dt = (q1', q2', q1'', q2'') from the state and the two accelerations."""
     out = np.empty(4)
@@ -274,7 +282,7 @@ def regime_rhs(t, y, p, mode_x, mode_z):
     return out
 
 
-@register_jitable(inline="always")
+@_inline
 def _joint_depth(y, p):
     """Depth of the joint A below the bed's surface (m; negative above it)."""
     return K.double_joint_depth(y[0], p[_L1], p[_L2], p[_Q10], p[_Q20])[0]
