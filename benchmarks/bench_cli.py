@@ -8,14 +8,21 @@ The CPU time (user + system of the child, ``resource.getrusage(RUSAGE_CHILDREN)`
 too: it is less sensitive to other processes on a shared machine.
 
 Run: ``python benchmarks/bench_cli.py`` (``--runs N``, default 11; ``--all`` also times
-``double``, ``chain --n 3`` and ``single --method euler``).
+``double``, ``chain --n 3`` and ``single --method euler``; ``--also DIR`` also times the
+command with the granlib of the folder DIR, e.g. a checkout of an earlier version, in the same
+interleaved runs; ``--floor`` also times ``import numba`` and the first call of a trivial
+numba function loaded from its cache, what any numba-compiled answer pays before granlib's
+own work).  ``python -m granlib`` imports the granlib of the current folder first:
+run it from the checkout to measure.
 """
 
 import argparse
+import os
 import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 TARGET = 3.0
@@ -28,11 +35,11 @@ MORE = {
 }
 
 
-def _once(cmd):
-    """(wall, CPU) seconds of one run of ``cmd``."""
+def _once(cmd, cwd=None):
+    """(wall, CPU) seconds of one run of ``cmd`` (in the folder ``cwd``)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, check=False)
+    done = subprocess.run(cmd, capture_output=True, check=False, cwd=cwd)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -44,16 +51,32 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=11, help="runs of each command [11]")
     parser.add_argument("--all", action="store_true", help="time more commands")
+    parser.add_argument("--also", metavar="DIR", help="also time single with DIR's granlib")
+    parser.add_argument("--floor", action="store_true",
+                        help="also time import numba and a trivial cached numba function")
     args = parser.parse_args(argv)
-    commands = {"import numpy, scipy": BASELINE, "single --q0 30 --dq0 -3": SINGLE}
+    with tempfile.TemporaryDirectory() as tmp:
+        return _run(args, tmp)
+
+
+def _run(args, tmp):
+    commands = {"import numpy, scipy": (BASELINE, None), "single --q0 30 --dq0 -3": (SINGLE, None)}
+    if args.also:
+        commands[f"single, {args.also}"] = (SINGLE, args.also)
     if args.all:
-        commands.update(MORE)
-    for cmd in commands.values():  # warm-up: the numba cache filled, the files in memory
-        _once(cmd)
+        commands.update({name: (cmd, None) for name, cmd in MORE.items()})
+    if args.floor:
+        with open(os.path.join(tmp, "trivial.py"), "w") as fh:
+            fh.write("import numba\n\n\n@numba.njit(cache=True)\ndef f(x):\n    return x + 1.0\n")
+        commands["import numba"] = ([sys.executable, "-c", "import numba"], tmp)
+        commands["trivial cached numba call"] = (
+            [sys.executable, "-c", "import trivial; trivial.f(1.0)"], tmp)
+    for cmd, cwd in commands.values():  # warm-up: the numba cache filled, the files in memory
+        _once(cmd, cwd)
     times = {name: [] for name in commands}
     for _ in range(args.runs):
-        for name, cmd in commands.items():
-            times[name].append(_once(cmd))
+        for name, (cmd, cwd) in commands.items():
+            times[name].append(_once(cmd, cwd))
     base_wall = statistics.median(w for w, _ in times["import numpy, scipy"])
     base_cpu = statistics.median(c for _, c in times["import numpy, scipy"])
     print(f"{'command':<26} {'wall [s]':>9} {'CPU [s]':>8} {'wall ratio':>11} {'CPU ratio':>10}"
