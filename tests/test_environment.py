@@ -299,8 +299,8 @@ def f(pdf):
 
 def test_numba_cache_folder_follows_the_sources(tmp_path):
     # numba keys a cached function on its own file only; granlib keys the whole cache on a
-    # hash of all its sources, so an edit of one module cannot leave another's stale code
-    import hashlib
+    # hash of the compiled modules' sources, so an edit of one module cannot leave another's
+    # stale code (tests/test_compiled_cache.py checks which modules the hash covers)
     import os
     import subprocess
     import sys
@@ -308,16 +308,11 @@ def test_numba_cache_folder_follows_the_sources(tmp_path):
 
     import granlib
 
-    here = Path(granlib.__file__).resolve().parent
-    digest = hashlib.sha256()
-    for source in sorted(here.glob("*.py")):
-        digest.update(source.name.encode())
-        digest.update(source.read_bytes())
     code = "import os, granlib; print(os.environ['NUMBA_CACHE_DIR'])"
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout.strip()
-    assert Path(out).name == f"numba-{digest.hexdigest()[:16]}"
+    assert Path(out).name == f"numba-{granlib.numba_cache_key()}"
     mine = str(tmp_path / "cache")
     out = subprocess.run([sys.executable, "-c", code], env=dict(env, NUMBA_CACHE_DIR=mine),
                          capture_output=True, text=True, check=True).stdout.strip()
