@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba.extending import register_jitable
 
@@ -68,6 +69,7 @@ from .integrators import (
     instability_tolerance,
     jit,
     make_rk4_step,
+    put_column,
     track_extremes,
 )
 from .params import (
@@ -116,20 +118,27 @@ def pack(model: DoublePendulum, q10: float, q20: float) -> np.ndarray:
 # compiled model
 # --------------------------------------------------------------------------------------------
 
-@register_jitable(inline="always")
+# The small functions of the step are inlined where they are called, as numba IR before type
+# inference (``njit(inline="always")``), not as typed overloads (``register_jitable(inline=
+# "always")``): the typed inliner runs numba's untyped passes again and retypes the caller at
+# every call site, nested ones included, which took 5 s of CPU to compile one RK4 step on a
+# fresh install.  The machine code is the same.
+_inline = numba.njit(inline="always")
+
+@_inline
 def _solve2(a11, a12, a21, a22, r1, r2):
     """(x1, x2) solving [[a11, a12], [a21, a22]] x = r by Cramer's rule."""
     det = a11 * a22 - a12 * a21
     return (r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det
 
 
-@register_jitable(inline="always")
+@_inline
 def _kinematics(y, p):
     """(z_tip, L_E, V_Ex, V_Ez) for the state ``y``."""
     return K.double_kinematics(y[0], y[1], y[2], y[3], p[_L1], p[_L2], p[_Q10], p[_Q20])
 
 
-@register_jitable(inline="always")
+@_inline
 def _law(sgn_x, sgn_z, z, vx, vz, q2, p):
     """Resistance (F_x, F_z) (N) of Eq. (1)-(4) at E with the given signs (0 if switched off)."""
     if p[_ON] == 0.0:
@@ -139,7 +148,7 @@ def _law(sgn_x, sgn_z, z, vx, vz, q2, p):
                               p[_ETAVW], p[_LAMW])
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz):
     """(q1'', q2'') of Eq. (6)-(7), the sign law evaluated at the given signs, tip depth z and
     velocity (vx, vz) of E."""
@@ -149,21 +158,21 @@ def _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz):
     return _solve2(a11, a12, a21, a22, b1 + B11 * fx + B12 * fz, b2 + B21 * fx + B22 * fz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel(q1, q2, dq1, dq2, p, sgn_x, sgn_z):
     """(q1'', q2'') of Eq. (6)-(7) with the sign law evaluated at the given signs."""
     z, _, vx, vz = K.double_kinematics(q1, q2, dq1, dq2, p[_L1], p[_L2], p[_Q10], p[_Q20])
     return _accel_at(q1, q2, dq1, dq2, p, sgn_x, sgn_z, z, vx, vz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _accel_sign(q1, q2, dq1, dq2, p):
     """(q1'', q2'') with the signs of V_E evaluated at this state, ``Sign[V_E]``."""
     z, _, vx, vz = K.double_kinematics(q1, q2, dq1, dq2, p[_L1], p[_L2], p[_Q10], p[_Q20])
     return _accel_at(q1, q2, dq1, dq2, p, K.sign(vx), K.sign(vz), z, vx, vz)
 
 
-@register_jitable(inline="always")
+@_inline
 def _rate(y, dd1, dd2):
     """dy/dt = (q1', q2', q1'', q2'') from the state and the two accelerations."""
     out = np.empty(4)
@@ -273,7 +282,7 @@ def regime_rhs(t, y, p, mode_x, mode_z):
     return out
 
 
-@register_jitable(inline="always")
+@_inline
 def _joint_depth(y, p):
     """Depth of the joint A below the bed's surface (m; negative above it)."""
     return K.double_joint_depth(y[0], p[_L1], p[_L2], p[_Q10], p[_Q20])[0]
@@ -409,13 +418,13 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
     ts = np.empty(n_rec)
     ys = np.empty((4, n_rec))
     ts[0] = 0.0
-    ys[:, 0] = y0
+    put_column(ys, 0, y0)
     k = 1
     y = y0.copy()
     y_new = y0.copy()
     ext = np.empty((4, 9))
     for j in range(9):
-        ext[:, j] = y0
+        put_column(ext, j, y0)
     z_best, _, vx, vz = _kinematics(y0, p)
     sx_old = K.sign(vx)
     sz_old = K.sign(vz)
@@ -456,7 +465,7 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
                 status = 5
             if status != 1 or n % record_every == 0 or n == n_max:
                 ts[k] = t_n
-                ys[:, k] = y
+                put_column(ys, k, y)
                 k += 1
             if status != 1 or n == n_max:
                 break
@@ -470,18 +479,22 @@ def _rk4_run(y0, h, t_max, p, threshold, record_every, scheme=0, energy_tol=np.i
             # the step is too coarse for stability: end at y, the last stable state
             if n > 0 and n % record_every != 0:
                 ts[k] = t_n
-                ys[:, k] = y
+                put_column(ys, k, y)
                 k += 1
             status = 5
             break
         if abs(y_new[2]) < threshold and abs(y_new[3]) < threshold:
             # criterion at the end of step n + 1: finish it now (its kinematics are needed for
             # the tip check and the counts) rather than take one more step
-            y[:] = y_new
+            for r in range(4):
+                y[r] = y_new[r]
             n += 1
             n_max = n
             continue
-        y[:] = y_new
+        # (copies as loops here and below: a slice assignment compiles slowly, and a call of
+        # a helper at every step costs run time)
+        for r in range(4):
+            y[r] = y_new[r]
         n += 1
     t_end = t_max if n == n_last else n * h
     return status, t_end, y, ts[:k], ys[:, :k], n, ext, flips_x, flips_z
