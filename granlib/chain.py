@@ -346,7 +346,8 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
         result.extras = _summaries(run["candidates"], p)
         result.extras["joint_in_bed"] = run["joint"]
         result.extras["switches"] = run["switches"]
-        result.extras.update(stop_summary(result, p, until_rest, run["failure"]))
+        result.extras.update(stop_summary(result, p, until_rest, run["failure"],
+                                          run["ended"]))
         return result
     energy_tol = instability_tolerance(state_info(y0, p)[2], state_info(np.zeros(2 * n), p)[2])
     every = record_every or max(1, int(t_max / step) // 4000)
@@ -405,7 +406,7 @@ def stop_kind(y, p) -> str:
     return "rest" if np.abs(acc).max() <= STILL_TOL * scale else "turning point"
 
 
-def stop_summary(result, p, until_rest, failure=None) -> dict:
+def stop_summary(result, p, until_rest, failure=None, ended=None) -> dict:
     """What "the chain stops" means, each reading of it, for an ``events`` run.
 
     ``stop_kind``
@@ -423,7 +424,7 @@ def stop_summary(result, p, until_rest, failure=None) -> dict:
         it (zero for two links, whose held tip holds the whole chain).
     ``rest_time``, ``final_status`` (``until_rest`` only)
         The start of a permanent rest (two links: the regime ``"stick"``) or None, and how
-        the run ended.
+        the run ended: ``ended``, the code of what ended it (``run_regimes``'s), when given.
     """
     n = int(p[_N])
     out = {"stop_kind": None, "tip_rest_time": None, "tip_held_to_end": False,
@@ -447,6 +448,8 @@ def stop_summary(result, p, until_rest, failure=None) -> dict:
             final = 0
         elif result.extras.get("joint_in_bed"):
             final = JOINT_IN_BED
+        elif ended:  # what ended the run (events.run_regimes), e.g. the switch limit
+            final = ended
         else:
             final = failure or (result.status if result.status != 0 else 1)
         out["final_status"] = REST_MESSAGES[final]

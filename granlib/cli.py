@@ -387,8 +387,10 @@ def _run_uq(args):
     else:
         _print_uq(kind, case, facs, study, stats, indices, reason)
     if args.csv is not None:
+        from .sweep import resume_note
+
         print(f"wrote {args.csv}: {study.runs} runs ({study.computed} computed, "
-              f"{study.reused} reused)", file=sys.stderr)
+              f"{study.reused} reused){resume_note(study.resumed)}", file=sys.stderr)
     return 0
 
 
@@ -569,7 +571,14 @@ def _run_reproduce(_args):
 
 
 def _run_sweep(args):
-    from .sweep import _check_jobs, checked_grid, estimate_seconds, format_duration, run_sweep
+    from .sweep import (
+        _check_jobs,
+        checked_grid,
+        estimate_seconds,
+        format_duration,
+        resume_note,
+        run_sweep,
+    )
 
     kind = args.model
     order = getattr(args, "axis_order", None) or []
@@ -596,7 +605,7 @@ def _run_sweep(args):
                        scheduler=args.scheduler)
     invalid = f", {counts['invalid']} invalid (status -1)" if counts["invalid"] else ""
     print(f"wrote {args.csv}: {counts['cases']} cases ({counts['computed']} computed, "
-          f"{counts['reused']} reused{invalid})", file=sys.stderr)
+          f"{counts['reused']} reused{invalid}){resume_note(counts)}", file=sys.stderr)
     return 0
 
 

@@ -686,8 +686,9 @@ def simulate_double(q10_deg: float = 75.0, q20_deg: float = 45.0, dq10: float = 
         rest_state = result.sol(last.start)[:, 0] if at_rest else None
         result.extras["rest_q1_deg"] = math.degrees(rest_state[0]) if at_rest else None
         result.extras["rest_q2_deg"] = math.degrees(rest_state[1]) if at_rest else None
-        final = 0 if at_rest else (run["failure"] or (run["status"] if run["status"] != 0
-                                                      else 1))
+        # what ended the run, not its status (0 once the criterion was met): 200 switches
+        # past the stopping time are not "t_max reached"
+        final = 0 if at_rest else (run["ended"] or 1)
         result.extras["final_status"] = REST_MESSAGES[final]
     return result
 

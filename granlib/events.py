@@ -588,7 +588,8 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
 
     Returns a dict: ``t``, ``y`` (the solver's output points), ``status`` (0 criterion met,
     1 t_max, 2 tip left, 3 switch limit, 4 step limit, 6 solver failure, 7 a joint reached
-    the bed), ``stopping_time`` (the first instant every ``|q_i'|`` is below ``threshold``, or
+    the bed; 0 whenever the criterion was met), ``ended`` (what ended the run, the same codes,
+    0 only for the criterion or a permanent rest), ``stopping_time`` (the first instant every ``|q_i'|`` is below ``threshold``, or
     None), ``phases``, ``steps``, ``pieces`` (for a
     :class:`~granlib.integrators.PiecewiseSolution`), ``candidates`` (states at which the
     extremes of q, q' and z_tip are attained), ``switches``, ``failure`` and ``joint`` (the
@@ -681,7 +682,7 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
             status = 2
             break
         if "t_max" in kinds:
-            status = 0 if stopping_time is not None else 1
+            status = 1  # 0 below if the criterion was met on the way
             break
         switches += 1
         try:
@@ -693,11 +694,13 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
                                 "solver failure"))
             failure = status = 6
             break
+    # what ended the run, kept apart from ``status``: with until_rest a run that met the
+    # criterion has status 0 however it went on, and its final status must still say why it
+    # ended (the switch limit is not t_max)
+    ended = status
     if stopping_time is not None:
-        # until_rest: the criterion was met; how the run went on is in the last phase (and
-        # ``joint``)
         status = 0
     return dict(t=np.concatenate(ts_all), y=np.concatenate(ys_all, axis=1), status=status,
                 stopping_time=stopping_time, phases=phases, steps=steps, pieces=pieces,
                 candidates=np.array(candidates).T, switches=switches, failure=failure,
-                joint=joint)
+                joint=joint, ended=ended)

@@ -4,8 +4,9 @@ A grid axis is a single value, a comma list (``30,45,60``) or ``START:STOP:N`` (
 spaced values from START to STOP inclusive).  Cases are the Cartesian product of the axes, in
 the order the axes are given, the last varying fastest.  Each CSV row holds every input under
 its flag's name, ``method``, ``until_rest``, the case's ``--json`` outputs (nested lists as JSON
-text) and ``model_version`` (:func:`granlib.cases.model_version`); every row has the same
-columns (:func:`granlib.cases.summary_keys`), empty where a value does not apply.
+text), ``model_version`` (:func:`granlib.cases.model_version`) and ``row_digest``
+(:func:`row_digest`, a checksum of the other cells); every row has the same columns
+(:func:`granlib.cases.summary_keys`), empty where a value does not apply.
 
 The chain (``kind="chain"``, :mod:`granlib.chain`).  An axis over ``n`` or a scalar is as above;
 an axis over a list (``q0``, ``dq0``, ``m``, ``L``: one value per link) is one comma list or
@@ -34,9 +35,11 @@ so an interrupted sweep leaves no partial file.  A new file gets the permissions
 (as ``open`` would), an existing one keeps its mode; a symbolic link is followed (the file it
 points to is replaced, the link stays); a target that is not a regular file (``/dev/null``, a
 pipe) is refused.  ``resume=True`` reuses the rows of an earlier file written by this granlib
-(same inputs, method, ``until_rest`` and model version), each checked as strictly as a fresh
-result; a file that is not such a sweep is refused and left untouched.  A resumed file is
-byte-identical to a fresh run of the same sweep.
+(same inputs, method, ``until_rest`` and model version) that are exactly what it wrote: each
+checked as strictly as a fresh result, and its ``row_digest`` matching its cells.  A file that
+is not such a sweep is refused and left untouched; a well-formed row whose digest does not
+match (an edited value) is computed again and counted (see :func:`_reusable_rows` for why
+it is not refused).  A resumed file is byte-identical to a fresh run of the same sweep.
 """
 
 from __future__ import annotations
@@ -77,7 +80,7 @@ from .params import ParameterError, check_count, check_flag, check_number
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
-           "remove_temp_files", "PROGRESS_MODES", "write_cases"]
+           "remove_temp_files", "PROGRESS_MODES", "write_cases", "row_digest", "resume_note"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -288,6 +291,11 @@ def _status_row(kind, method, until_rest, status, message):
 
 _META = ("method", "until_rest")
 _VERSION_COLUMN = "model_version"
+#: The last column: :func:`row_digest` of the row's other cells (``--resume`` reuses a row
+#: only if it matches).
+_DIGEST_COLUMN = "row_digest"
+#: Hex digits of a row digest: 64 bits, far beyond any accidental match.
+_DIGEST_LENGTH = 16
 _INT_COLUMNS = {"status", "steps", "switches", "sign_flips_x", "sign_flips_z"}
 _TEXT_COLUMNS = {"message", "stop_kind", "final_status"}
 _JSON_COLUMNS = {"phases", "regimes"}
@@ -305,9 +313,27 @@ def _output_keys(kind, method, until_rest):
 
 def columns(kind: str, method: str, until_rest: bool, extra=()) -> list[str]:
     """The header of a sweep file: inputs, method, until_rest, outputs, (extra outputs,
-    sorted), model_version."""
+    sorted), model_version, row_digest."""
     return (_input_columns(kind) + list(_META) + _output_keys(kind, method, until_rest)
-            + sorted(extra) + [_VERSION_COLUMN])
+            + sorted(extra) + [_VERSION_COLUMN, _DIGEST_COLUMN])
+
+
+def row_digest(header, cells) -> str:
+    """The ``row_digest`` cell of a row: the first 16 hex digits of a SHA-256 of the header
+    and of the row's cells (``model_version`` among them), all but the digest's own.
+
+    Any edit of a cell, two cells swapped (within a row, or between rows: the inputs are
+    cells too), or a row moved to another file's header changes it.  It is a checksum, not a
+    signature: it catches edits and damage, not someone who recomputes it on purpose.
+    """
+    import hashlib
+
+    if len(cells) != len(header) - 1 or header[-1] != _DIGEST_COLUMN:
+        raise ValueError("row_digest needs a sweep header and the row's other cells")
+    # the unit and record separators cannot occur in a cell granlib writes, so the encoding
+    # is one-to-one: "a,b" + "c" and "a" + "b,c" differ
+    text = "\x1f".join(header[:-1]) + "\x1e" + "\x1f".join(cells)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:_DIGEST_LENGTH]
 
 
 def _row_cells(kind, key_cells, method, until_rest, summary, out_keys):
@@ -500,10 +526,31 @@ def read_rows(path: Path) -> tuple[list[str], list[dict]]:
     return header, [dict(zip(header, r, strict=True)) for r in rows[1:]]
 
 
+class _Earlier:
+    """What ``--resume`` takes from an earlier file: ``rows`` (key -> row) it may reuse,
+    the ``extra`` columns of a later granlib, ``edited`` (rows whose digest does not match:
+    not reused) and ``legacy`` (a file of a granlib before row digests: nothing reused)."""
+
+    def __init__(self, rows, extra, edited=0, legacy=False):
+        self.rows, self.extra, self.edited, self.legacy = rows, extra, edited, legacy
+
+
 def _reusable_rows(kind, path):
     """The rows of an earlier sweep file of this granlib that ``--resume`` may reuse, by key
-    (input cells, method, until_rest, model version); raises ParameterError for a file that is
-    not such a sweep, or holds a row no fresh run could have written."""
+    (input cells, method, until_rest, model version), as an :class:`_Earlier`; raises
+    ParameterError for a file that is not such a sweep, or holds a row no fresh run could have
+    written.
+
+    A row is reused only if its ``row_digest`` matches its cells: exactly what granlib wrote.
+    A row that is well formed but fails the check (an edited value, cells swapped between
+    rows, a status changed with its message) is computed again rather than the file refused:
+    the file is granlib's own sweep (its header and every row's form say so), ``--resume``
+    asks for that sweep's correct and complete file, and recomputing the edited rows gives
+    it -- byte-identical to a fresh run -- at the cost of those rows only; the count of such
+    rows is reported (:func:`write_cases`), so nothing is dropped silently.  Damage to the
+    form (a cell granlib cannot have written) still refuses the file untouched: it may not be
+    a sweep at all.  Two verified rows with one key but other cells are both recomputed.
+    """
     header, rows = read_rows(path)
     refuse = f"csv: {str(path)!r} is not a granlib {kind}-pendulum sweep file"
     other = "double" if kind == "single" else "single"
@@ -517,9 +564,12 @@ def _reusable_rows(kind, path):
     if header[:len(_input_columns(other))] == _input_columns(other):
         raise ParameterError(f"{refuse} (it is a sweep of the {other} pendulum); remove it or "
                              f"choose another --csv")
+    # a file of a granlib before row digests ends with model_version: its rows cannot be
+    # verified, so none is reused (every case is computed and the file gets its digests)
+    legacy = header[-1:] == [_VERSION_COLUMN]
     if not rows or header[:len(_input_columns(kind))] != _input_columns(kind) \
             or header[len(_input_columns(kind)):][:2] != list(_META) \
-            or header[-1] != _VERSION_COLUMN:
+            or (not legacy and header[-2:] != [_VERSION_COLUMN, _DIGEST_COLUMN]):
         raise ParameterError(f"{refuse} (its header is not a sweep's header); remove it or "
                              f"choose another --csv")
     method, until_rest = rows[0]["method"], rows[0]["until_rest"]
@@ -528,10 +578,11 @@ def _reusable_rows(kind, path):
     out_keys = _output_keys(kind, method, until_rest == "true")
     base = columns(kind, method, until_rest == "true")
     extra = [c for c in header if c not in base]
-    if header != columns(kind, method, until_rest == "true", extra):
+    expected = columns(kind, method, until_rest == "true", extra)
+    if header != (expected[:-1] if legacy else expected):
         raise ParameterError(f"{refuse} (its columns are not those of a {method} sweep"
                              f"{' until rest' if until_rest == 'true' else ''})")
-    reusable, version = {}, model_version()
+    reusable, version, edited, clashing = {}, model_version(), 0, set()
     for number, row in enumerate(rows, start=2):
         if (row["method"], row["until_rest"]) != (method, until_rest):
             raise ParameterError(f"{refuse} (row {number}: another method or until_rest than "
@@ -541,10 +592,18 @@ def _reusable_rows(kind, path):
         except _BadCell as exc:
             raise ParameterError(f"{refuse} (row {number}, {exc}); the file is left as it "
                                  f"is: remove it or run without --resume") from None
-        if status not in (INVALID, FAILED) and row[_VERSION_COLUMN] == version:
-            key = (tuple(row[c] for c in _input_columns(kind)), method, until_rest == "true")
-            reusable[key] = row
-    return reusable, extra
+        if legacy or status in (INVALID, FAILED) or row[_VERSION_COLUMN] != version:
+            continue  # never reused (another model's rows are simply out of date)
+        if row[_DIGEST_COLUMN] != row_digest(header, [row[c] for c in header[:-1]]):
+            edited += 1
+            continue
+        key = (tuple(row[c] for c in _input_columns(kind)), method, until_rest == "true")
+        if key in reusable and reusable[key] != row:
+            clashing.add(key)
+        reusable[key] = row
+    for key in clashing:  # two true rows cannot differ: trust neither
+        del reusable[key]
+    return _Earlier(reusable, extra, edited + 2 * len(clashing), legacy)
 
 
 # -- output file ------------------------------------------------------------------------------
@@ -967,7 +1026,10 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
               until_rest: bool = False, jobs: int | None = None, resume: bool = False,
               progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
     """Run the grid and write ``out`` atomically.  Returns counts of the cases, the rows
-    computed, reused and invalid.
+    computed, reused and invalid, and of the earlier file's rows not reused because their
+    ``row_digest`` does not match (``edited``); ``legacy`` is True when the earlier file has
+    no digests (an older granlib's: none of its rows is reused).  :func:`resume_note` says
+    the last two in words.
 
     ``progress`` is one of :data:`PROGRESS_MODES`, True (a bar on a terminal, lines
     otherwise), False or None (the same as True).  ``isolate`` runs even ``jobs=1`` on a worker
@@ -998,11 +1060,11 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
         keys = [tuple(_cell(float((defaults | c)[n])) for n in INPUTS[kind]) for c in cases]
     out_keys = _output_keys(kind, method, until_rest)
 
-    reused, old_extra = {}, []
+    reused, earlier = {}, _Earlier({}, [])
     if resume and os.path.lexists(target):
-        rows, old_extra = _reusable_rows(kind, target)
+        earlier = _reusable_rows(kind, target)
         for i, key in enumerate(keys):
-            old = rows.get((key, method, until_rest))
+            old = earlier.rows.get((key, method, until_rest))
             if old is not None and reasons[i] is None:
                 reused[i] = old
     rows, n_computed = _rows_of(kind, cases, reasons, method, until_rest, jobs, progress,
@@ -1011,7 +1073,7 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
     extra = set()
     for i, row in enumerate(rows):
         if i in reused:
-            extra.update(old_extra)
+            extra.update(earlier.extra)
         else:
             extra.update(k for k in row if k not in out_keys and k != "method")
     header = columns(kind, method, until_rest, extra)
@@ -1020,17 +1082,33 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
     writer.writerow(header)
     for i, key in enumerate(keys):
         if i in reused:
-            writer.writerow([reused[i].get(c, "") for c in header])
+            cells = [reused[i].get(c, "") for c in header[:-1]]
         else:
-            writer.writerow(_row_cells(kind, key, method, until_rest, rows[i],
-                                       out_keys + sorted(extra)))
+            cells = _row_cells(kind, key, method, until_rest, rows[i], out_keys + sorted(extra))
+        writer.writerow(cells + [row_digest(header, cells)])
     try:
         _atomic_write(target, buf.getvalue())
     except OSError as exc:
         raise ParameterError(f"csv: cannot write {str(out)!r}: {exc.strerror}") from None
     invalid = sum(r is not None for r in reasons)
     return {"cases": len(keys), "computed": n_computed, "reused": len(reused),
-            "invalid": invalid}
+            "invalid": invalid, "edited": earlier.edited, "legacy": earlier.legacy}
+
+
+def resume_note(counts: dict) -> str:
+    """What ``--resume`` did not reuse and why, for the end of the command line's "wrote"
+    line: ``""``, or ``"; 1 row of the earlier file was edited (its row_digest does not
+    match) and was computed again"`` and the like."""
+    if counts.get("legacy"):
+        return ("; the earlier file has no row digests (an older granlib wrote it), so none "
+                "of its rows was reused")
+    n = counts.get("edited", 0)
+    if not n:
+        return ""
+    one = n == 1
+    return (f"; {n} row{'' if one else 's'} of the earlier file {'was' if one else 'were'} "
+            f"edited (the row_digest does not match) and {'was' if one else 'were'} not "
+            f"reused")
 
 
 def sweep_rows(kind: str, axes: dict, method: str = "events", until_rest: bool = False,

@@ -267,6 +267,9 @@ class Study:
     #: Runs computed and reused from an earlier ``csv`` file (``resume``).
     computed: int = 0
     reused: int = 0
+    #: What ``resume`` did not reuse of the earlier file (``edited``, ``legacy``: the counts
+    #: of :func:`granlib.sweep.write_cases`).
+    resumed: dict = field(default_factory=dict)
 
     @property
     def runs(self) -> int:
@@ -460,4 +463,5 @@ def _study(kind, facs, cases, n_base, seed, method, multipliers, times, status, 
         if math.isnan(t):
             missing[i % k][m] = missing[i % k].get(m, 0) + 1
     return Study(kind, facs, cases, n_base, seed, multipliers, times, missing, method,
-                 counts["computed"], counts["reused"])
+                 counts["computed"], counts["reused"],
+                 {k: counts[k] for k in ("edited", "legacy") if k in counts})

@@ -353,7 +353,7 @@ def test_cli_sweep_chain_columns_and_rows(tmp_path, capsys):
     assert err.strip().splitlines() == [f"wrote {out}: 4 cases (4 computed, 0 reused)"]
     header = next(csv.reader(io.StringIO(out.read_text())))
     assert header == (CHAIN_INPUT_COLUMNS + ["method", "until_rest"] + EVENTS_OUTPUT_COLUMNS
-                      + ["model_version"])
+                      + ["model_version", "row_digest"])
     rows = _rows(out)
     assert [(r["q0-1"], r["q0-2"], r["dq0-1"], r["dq0-2"]) for r in rows] == [
         ("75.0", "45.0", "-5.0", "-5.0"), ("75.0", "45.0", "-5.0", "-4.0"),
@@ -384,7 +384,8 @@ def test_sweep_axes_over_n_entries_and_scalars():
 def test_invalid_combinations_are_rows_and_failures_are_rows(tmp_path, monkeypatch):
     out = tmp_path / "c.csv"
     counts = sweep.run_sweep("chain", {"q0": "75,45;80,60,45", "n": "2,3"}, out, jobs=1)
-    assert counts == {"cases": 4, "computed": 2, "reused": 0, "invalid": 2}
+    assert counts == {"cases": 4, "computed": 2, "reused": 0, "invalid": 2,
+                      "edited": 0, "legacy": False}
     rows = _rows(out)
     assert [r["status"] for r in rows] == ["0", "-1", "-1", "7"]
     bad = [r for r in rows if r["status"] == "-1"]
@@ -462,7 +463,8 @@ def test_resume_reuses_rows_whose_whole_key_matches_and_is_byte_identical(tmp_pa
     sweep.run_sweep("chain", {"dq0_2": "-5,-4"}, out, jobs=1)
     axes = {"dq0_2": "-5,-4,-3"}
     counts = sweep.run_sweep("chain", axes, out, jobs=1, resume=True)
-    assert counts == {"cases": 3, "computed": 1, "reused": 2, "invalid": 0}
+    assert counts == {"cases": 3, "computed": 1, "reused": 2, "invalid": 0,
+                      "edited": 0, "legacy": False}
     sweep.run_sweep("chain", axes, fresh, jobs=1)
     assert out.read_bytes() == fresh.read_bytes()
     # the key is the inputs made whole: the same case spelt another way is reused
@@ -609,7 +611,8 @@ def test_a_sweep_interrupted_in_its_final_write_keeps_the_earlier_file_and_resum
     assert proc.stderr.decode().splitlines()[-1].startswith("granlib: interrupted by SIGINT")
     assert os.listdir(tmp_path) == ["c.csv"] and out.read_bytes() == before
     counts = sweep.run_sweep("chain", {"dq0_1": "-5,-4"}, out, jobs=1, resume=True)
-    assert counts == {"cases": 2, "computed": 1, "reused": 1, "invalid": 0}
+    assert counts == {"cases": 2, "computed": 1, "reused": 1, "invalid": 0,
+                      "edited": 0, "legacy": False}
     fresh = tmp_path / "fresh.csv"
     sweep.run_sweep("chain", {"dq0_1": "-5,-4"}, fresh, jobs=1)
     assert out.read_bytes() == fresh.read_bytes()

@@ -77,10 +77,11 @@ def cluster(tmp_path_factory):
 
 def _same_csv(a: Path, b: Path):
     """Byte for byte the same file -- unless another session edited granlib's model between
-    the two runs: then every cell but the model_version column."""
+    the two runs: then every cell but the last two (model_version and the row_digest that
+    covers it)."""
     x, y = a.read_text().splitlines(), b.read_text().splitlines()
-    if [r.rsplit(",", 1)[1] for r in x[1:]] != [r.rsplit(",", 1)[1] for r in y[1:]]:
-        assert [r.rsplit(",", 1)[0] for r in x] == [r.rsplit(",", 1)[0] for r in y]
+    if [r.rsplit(",", 2)[1] for r in x[1:]] != [r.rsplit(",", 2)[1] for r in y[1:]]:
+        assert [r.rsplit(",", 2)[0] for r in x] == [r.rsplit(",", 2)[0] for r in y]
         return
     assert a.read_bytes() == b.read_bytes()
 

@@ -12,7 +12,7 @@ import csv
 import io
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from granlib import sweep
@@ -178,3 +178,135 @@ def test_a_sweep_of_the_other_model_is_refused(tmp_path, earlier):
     with pytest.raises(ParameterError, match="sweep of the single pendulum"):
         sweep.run_sweep("double", {"dq10": "-3"}, out, jobs=1, resume=True)
     assert out.read_text() == earlier
+
+
+# -- nothing edited is ever reused (issue 22 §1) ----------------------------------------------
+
+TINY = {"q0": "20,30", "dq0": "-3,-2"}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """A sweep written once for the module: 4 rows, until rest (every kind of column)."""
+    out = tmp_path_factory.mktemp("tiny") / "s.csv"
+    sweep.run_sweep("single", TINY, out, jobs=1, until_rest=True)
+    return out.read_bytes()
+
+
+def _table(data: bytes):
+    return list(csv.reader(io.StringIO(data.decode(), newline="")))
+
+
+def _text(table):
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerows(table)
+    return buf.getvalue().encode()
+
+
+_CELL_TEXT = st.text(st.characters(blacklist_categories=("Cs",)), max_size=6)
+
+
+@st.composite
+def _edits(draw, table):
+    """One to three edits of ``table`` (header included): a cell set to another cell's value,
+    a nudged number or any text; two cells swapped (in a row, or in a column between rows);
+    a row duplicated with one cell changed; two rows' outputs swapped."""
+    table = [list(r) for r in table]
+    width, height = len(table[0]), len(table)
+    outputs = range(table[0].index("status"), width - 2)
+    for _ in range(draw(st.integers(1, 3))):
+        op = draw(st.sampled_from(["set", "swap_in_row", "swap_in_column", "duplicate",
+                                   "swap_outputs"]))
+        r = draw(st.integers(0, height - 1))  # the header too
+        c = draw(st.integers(0, width - 1))
+        if op in ("set", "duplicate"):
+            old = table[r][c]
+            try:
+                nudged = repr(float(old) * (1 + draw(st.sampled_from([1e-15, -1e-9, 0.5]))))
+            except ValueError:
+                nudged = old + "x"
+            # mostly a number nudged (a well-formed edit, the kind only the digest can see)
+            value = draw(st.one_of(st.just(nudged), st.just(nudged), _CELL_TEXT, st.just(""),
+                                   st.sampled_from([cell for row in table for cell in row])))
+            if op == "set":
+                table[r][c] = value
+            else:
+                copy = list(table[r])
+                copy[c] = value
+                table.insert(draw(st.integers(1, len(table))), copy)
+                height += 1
+        elif op == "swap_in_row":
+            c2 = draw(st.integers(0, width - 1))
+            table[r][c], table[r][c2] = table[r][c2], table[r][c]
+        else:
+            r2 = draw(st.integers(0, height - 1))
+            cols = [c] if op == "swap_in_column" else outputs
+            for k in cols:
+                table[r][k], table[r2][k] = table[r2][k], table[r][k]
+    return table
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_an_edited_swapped_or_duplicated_row_is_never_reused(tmp_path, tiny, data):
+    original = _table(tiny)
+    edited = data.draw(_edits(original))
+    bad = _text(edited)
+    out = tmp_path / "s.csv"
+    out.write_bytes(bad)
+    intact = {tuple(r) for r in original[1:]} & {tuple(r) for r in edited[1:]}
+    try:
+        counts = sweep.run_sweep("single", TINY, out, jobs=1, until_rest=True, resume=True)
+    except ParameterError:  # refused (the form is damaged): untouched
+        event("refused")
+        assert out.read_bytes() == bad
+        return
+    event(f"resumed, {4 - len(intact)} recomputed")
+    assert out.read_bytes() == tiny                 # no edited value reached the new file
+    assert counts["reused"] == len(intact)          # and only rows granlib wrote were reused
+    assert counts["computed"] == 4 - len(intact)
+
+
+def test_the_issue_example_recomputes_the_edited_stopping_time(tmp_path, capsys):
+    """sweep single --dq0 -5:0:6 --q0 20,30, one stopping time set to 0.5, --resume."""
+    out = tmp_path / "s.csv"
+    argv = ["sweep", "single", "--dq0", "-5:0:6", "--q0", "20,30", "--csv", str(out),
+            "--jobs", "1", "--progress", "none"]
+    assert main(argv) == 0
+    fresh_bytes = out.read_bytes()
+    # sed -i 's/0\.430261743172466/0.5/': the first one of each line, the stopping time
+    lines = fresh_bytes.splitlines(keepends=True)
+    assert sum(b"0.430261743172466" in ln for ln in lines) == 1
+    out.write_bytes(b"".join(ln.replace(b"0.430261743172466", b"0.5", 1) for ln in lines))
+    capsys.readouterr()
+    assert main([*argv, "--resume"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"wrote {out}: 12 cases (1 computed, 11 reused); 1 row of the earlier file "
+                   f"was edited (the row_digest does not match) and was not reused"]
+    assert out.read_bytes() == fresh_bytes
+
+
+def test_an_uncertainty_study_does_not_reuse_an_edited_stopping_time(tmp_path):
+    from granlib.uncertainty import run_study
+
+    out = tmp_path / "C.csv"
+    first = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1, csv=out)
+    table = _table(out.read_bytes())
+    col = table[0].index("stopping_time")
+    row = next(r for r in table[1:] if r[col])
+    row[col] = "9.0"
+    out.write_bytes(_text(table))
+    again = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1, csv=out,
+                      resume=True)
+    assert (again.computed, again.reused, again.resumed["edited"]) == (1, 31, 1)
+    assert 9.0 not in again.times and (again.times == first.times).all()
+
+
+def test_a_file_without_row_digests_is_computed_again(tmp_path, tiny):
+    out = tmp_path / "s.csv"
+    legacy = [r[:-1] for r in _table(tiny)]      # as a granlib before the digests wrote it
+    out.write_bytes(_text(legacy))
+    counts = sweep.run_sweep("single", TINY, out, jobs=1, until_rest=True, resume=True)
+    assert (counts["reused"], counts["legacy"]) == (0, True)
+    assert out.read_bytes() == tiny

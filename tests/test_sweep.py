@@ -38,7 +38,8 @@ def test_parse_axis_errors_name_the_parameter(text, match):
 def test_rows_match_single_runs(tmp_path):
     out = tmp_path / "s.csv"
     counts = sweep.run_sweep("single", {"dq0": "-3:-1:3", "q0": "30"}, out, jobs=2)
-    assert counts == {"cases": 3, "computed": 3, "reused": 0, "invalid": 0}
+    assert counts == {"cases": 3, "computed": 3, "reused": 0, "invalid": 0,
+                      "edited": 0, "legacy": False}
     rows = list(csv.DictReader(out.open()))
     assert [float(r["dq0"]) for r in rows] == [-3.0, -2.0, -1.0]
     for r in rows:
@@ -63,7 +64,8 @@ def test_resume_reuses_complete_rows(tmp_path):
     assert out.read_bytes() == first
     counts = sweep.run_sweep("single", {"dq0": "-2:-0.5:4"}, out, resume=True, jobs=1)
     # -2, -1.5, -1 were there
-    assert counts == {"cases": 4, "computed": 1, "reused": 3, "invalid": 0}
+    assert counts == {"cases": 4, "computed": 1, "reused": 3, "invalid": 0,
+                      "edited": 0, "legacy": False}
     fresh = tmp_path / "fresh.csv"
     sweep.run_sweep("single", {"dq0": "-2:-0.5:4"}, fresh, jobs=1)
     assert out.read_bytes() == fresh.read_bytes()
