@@ -70,6 +70,7 @@ from .cases import (  # noqa: E402
     flag,
     validate_case,
 )
+from .cluster import ClusterError  # noqa: E402
 from .params import ParameterError  # noqa: E402
 
 __all__ = ["main", "build_parser"]
@@ -657,6 +658,9 @@ def _main(argv):
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except ClusterError as exc:  # the cluster, not granlib nor the input, failed
+        print(f"granlib: error: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
     except (_Failure, RuntimeError) as exc:
         print(f"granlib: internal error (a defect of granlib, please report it): {exc}",
               file=sys.stderr)

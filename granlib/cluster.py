@@ -27,7 +27,7 @@ import re
 from .params import ParameterError
 
 __all__ = ["run_on_cluster", "check_address", "MAX_BATCH", "CONNECT_TIMEOUT",
-           "WORKER_TIMEOUT"]
+           "WORKER_TIMEOUT", "ClusterError"]
 
 #: Most cases in one task sent to a worker.
 MAX_BATCH = 256
@@ -36,15 +36,30 @@ CONNECT_TIMEOUT = 10.0
 #: Seconds to wait for a first worker to join a scheduler that has none.
 WORKER_TIMEOUT = 60.0
 
-_ADDRESS = re.compile(r"^(?:(tcp|tls|inproc)://)?(\[[0-9a-fA-F:]+\]|[A-Za-z0-9_.-]+)(?::(\d{1,5}))?$")
+_ADDRESS = re.compile(r"^(?:(tcp)://)?(\[[0-9a-fA-F:]+\]|[A-Za-z0-9_.-]+)(?::(\d{1,5}))?$")
+
+
+class ClusterError(RuntimeError):
+    """The cluster failed the run (the scheduler went away mid-run): neither a mistake of
+    the input nor a defect of granlib; the command line says it in one line, exit code 1."""
 
 
 def check_address(address) -> str:
     """``address`` as Dask writes it (``tcp://host:port``; a bare ``host:port`` gets
-    ``tcp://``); raises :class:`~granlib.params.ParameterError` unless it is one."""
+    ``tcp://``); raises :class:`~granlib.params.ParameterError` unless it is one.
+
+    Only ``tcp://`` is accepted: ``tls://`` needs certificates (a ``Security`` object) that
+    granlib does not configure, and ``inproc://`` reaches only a scheduler inside this very
+    process, which granlib never starts.
+    """
     allowed = "scheduler must be a Dask scheduler's address, tcp://HOST:PORT"
     if not isinstance(address, str):
         raise ParameterError(f"{allowed} (got {address!r})")
+    scheme = address.strip().split("://", 1)[0] if "://" in address else None
+    if scheme in ("tls", "inproc"):
+        why = ("needs TLS certificates, which granlib does not configure" if scheme == "tls"
+               else "reaches only a scheduler inside this process")
+        raise ParameterError(f"{allowed}: {scheme}:// {why} (got {address!r})")
     match = _ADDRESS.match(address.strip())
     if not match or match.group(3) is None or not 1 <= int(match.group(3)) <= 65535:
         raise ParameterError(f"{allowed}, PORT in [1, 65535] (got {address!r})")
@@ -69,6 +84,86 @@ def _check_listening(address):
                              f"check --scheduler") from None
 
 
+def _probe(address):
+    """Ask the server at ``address`` who it is, within :data:`CONNECT_TIMEOUT` seconds in
+    all; raise :class:`~granlib.params.ParameterError` unless a Dask scheduler answers.
+
+    Dask's own connection waits for the peer's handshake without a time limit (a server that
+    accepts and stays silent hangs the ``Client`` for good) and decodes whatever bytes come
+    (a server that sends garbage makes it try to allocate exabytes).  The probe runs on a
+    thread of its own with its own event loop (a notebook's thread already runs one) and
+    gives up at the deadline.
+    """
+    import asyncio
+    import threading
+
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await connect(address, timeout=CONNECT_TIMEOUT)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    outcome = {}
+
+    def run():
+        try:
+            outcome["reply"] = asyncio.run(asyncio.wait_for(ask(), CONNECT_TIMEOUT))
+        except BaseException as exc:  # whatever the bytes make the decoder raise
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=run, name="granlib-dask-probe", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT + 5.0)  # the wait_for above ends it first
+    error, reply = outcome.get("error"), outcome.get("reply")
+    not_dask = (f"scheduler: the server at {address} accepted the connection but did not "
+                f"answer as a Dask scheduler")
+    if thread.is_alive() or isinstance(error, (asyncio.TimeoutError, TimeoutError)):
+        raise ParameterError(f"{not_dask} within {CONNECT_TIMEOUT:g} s; check --scheduler")
+    if error is not None:
+        raise ParameterError(f"{not_dask} ({type(error).__name__}: {str(error)[:80]}); check "
+                             f"--scheduler")
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+        raise ParameterError(f"scheduler: the server at {address} is not a Dask scheduler "
+                             f"(it answered as {kind!r}); check --scheduler")
+
+
+class _QuietDask:
+    """Hold back Dask's log records (its ERROR lines on a lost scheduler) while granlib
+    reports the failure itself, in one line; the levels are restored on exit."""
+
+    def __enter__(self):
+        import logging
+
+        names = ["distributed", "tornado", *(n for n in logging.root.manager.loggerDict
+                                             if n.startswith(("distributed.", "tornado.")))]
+        self._saved = [(logging.getLogger(n), logging.getLogger(n).level) for n in names]
+        for logger, _ in self._saved:
+            logger.setLevel(logging.CRITICAL + 1)
+        return self
+
+    def __exit__(self, *exc):
+        for logger, level in self._saved:
+            logger.setLevel(level)
+
+
+def _lost(client, exc) -> bool:
+    """Whether ``exc``, raised by a future's result, means that ``client`` lost its scheduler
+    (killed, or the network gone): granlib cancels no future, so a cancelled one was
+    cancelled by Dask for that reason ("scheduler-connection-lost")."""
+    import asyncio
+    import concurrent.futures
+
+    if isinstance(exc, (asyncio.CancelledError, concurrent.futures.CancelledError)) \
+            or "Cancelled" in type(exc).__name__:
+        return True
+    return getattr(client, "status", "running") not in ("running", "newly-created")
+
+
 def _run_batch(func, start, items):
     """On a worker: ``func`` on each item; the worker's model version comes back too."""
     from .cases import model_version
@@ -88,15 +183,17 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
 
     ``func`` must be importable on the workers (a module-level function of granlib) and
     should not raise (``granlib.sweep._row`` turns an exception into a row).  Raises
-    :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, has no
-    worker or a worker runs another granlib model, and RuntimeError when a batch is lost for
-    good.
+    :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, does not
+    answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (:func:`_probe`), has no
+    worker or a worker runs another granlib model; :class:`ClusterError` when the scheduler
+    is lost mid-run; and RuntimeError when a batch is lost for good (it killed worker after
+    worker).  Dask's own log lines are held back meanwhile: the exception says it all.
     """
     address = check_address(address)
     if not work:
         return []
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:  # pragma: no cover - pinned in requirements.txt
         raise ParameterError("scheduler: the 'distributed' package is not installed (pip "
                              "install distributed)") from None
@@ -107,13 +204,23 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
 
     version = model_version()
     _check_listening(address)
-    with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"}):
-        try:
-            client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, DaskTimeout) as exc:
-            raise ParameterError(f"scheduler: cannot reach the Dask scheduler at {address} "
-                                 f"({type(exc).__name__}: {exc}); start one with "
-                                 f"'dask scheduler' or check --scheduler") from None
+    with _QuietDask():
+        _probe(address)
+        with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"}):
+            try:
+                client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+            except (OSError, DaskTimeout) as exc:
+                raise ParameterError(f"scheduler: cannot reach the Dask scheduler at "
+                                     f"{address} ({type(exc).__name__}: {exc}); start one with "
+                                     f"'dask scheduler' or check --scheduler") from None
+        return _run(client, address, func, work, done, version)
+
+
+def _run(client, address, func, work, done, version):
+    """:func:`run_on_cluster`'s work on a connected ``client`` (closed at the end)."""
+    from distributed import as_completed
+    from distributed.utils import TimeoutError as DaskTimeout
+
     try:
         try:
             client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
@@ -131,6 +238,10 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
             try:
                 start, theirs, rows = future.result()
             except Exception as exc:  # KilledWorker: the batch killed worker after worker
+                if _lost(client, exc):
+                    raise ClusterError(f"scheduler: lost the Dask scheduler at {address} "
+                                       f"mid-run ({type(exc).__name__}); no output file was "
+                                       f"written") from None
                 raise RuntimeError(f"the Dask cluster could not compute a batch of cases "
                                    f"({type(exc).__name__}: {exc})") from None
             if theirs != version:
@@ -144,4 +255,7 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
             future.release()
         return results
     finally:
-        client.close(timeout=CONNECT_TIMEOUT)
+        try:
+            client.close(timeout=CONNECT_TIMEOUT)
+        except Exception:  # a scheduler already gone: nothing left to close cleanly
+            pass

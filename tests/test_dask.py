@@ -36,6 +36,10 @@ def _stop(proc):
             proc.wait()
 
 
+#: The module's scheduler process (the last test kills it).
+_SCHEDULER = {}
+
+
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     """``(address, [worker processes], scheduler log)``; everything stopped at the end."""
@@ -52,8 +56,8 @@ def cluster(tmp_path_factory):
         return procs[-1]
 
     try:
-        start(["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard",
-               "--no-show"], "scheduler.log")
+        _SCHEDULER["proc"] = start(["scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                    "--no-dashboard", "--no-show"], "scheduler.log")
         workers = [start(["worker", address, "--host", "127.0.0.1", "--nthreads", "1",
                           "--no-nanny", "--no-dashboard", "--death-timeout", "60",
                           "--name", f"w{i}"], f"worker{i}.log") for i in (1, 2)]
@@ -124,6 +128,74 @@ def test_uq_on_the_cluster_is_the_local_study(cluster, tmp_path):
     assert "40 runs (40 computed, 0 reused)" in b.stderr
 
 
+def _silent_server(send=b""):
+    """A server on a free port that accepts every connection, sends ``send`` and then says
+    nothing; ``(address, stop)``."""
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(16)
+    held = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:  # closed: the test is over
+                return
+            held.append(conn)
+            if send:
+                try:
+                    conn.sendall(send)
+                except OSError:
+                    pass
+
+    threading.Thread(target=serve, daemon=True).start()
+
+    def stop():
+        server.close()
+        for conn in held:
+            conn.close()
+
+    return f"tcp://127.0.0.1:{server.getsockname()[1]}", stop
+
+
+#: The command line with the connection timeout cut to 2 s (the test need not wait 10 s).
+_QUICK = ("import sys; import granlib.cluster as c; c.CONNECT_TIMEOUT = 2.0; "
+          "from granlib.cli import main; sys.exit(main(sys.argv[1:]))")
+
+
+@pytest.mark.parametrize("command", ["sweep", "uq"])
+@pytest.mark.parametrize("send", [b"", b"\xff" * 4096, b"\x00\x00\x00\x00\x00\x00\x00\x10"])
+def test_a_server_that_is_silent_or_sends_garbage_is_one_line(tmp_path, command, send):
+    address, stop = _silent_server(send)
+    args = (["sweep", "single", "--dq0", "-3,-2", "--csv", str(tmp_path / "s.csv")]
+            if command == "sweep" else ["uq", "single", "--n-base", "8"])
+    try:
+        start = time.monotonic()
+        done = subprocess.run([PYTHON, "-c", _QUICK, *args, "--scheduler", address], cwd=ROOT,
+                              capture_output=True, text=True, timeout=60)
+        took = time.monotonic() - start
+    finally:
+        stop()
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1, done.stderr
+    assert done.stderr.startswith(f"granlib: error: scheduler: the server at {address} "
+                                  f"accepted the connection but did not answer as a Dask "
+                                  f"scheduler"), done.stderr
+    assert took < 20 and os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("address", ["tls://127.0.0.1:65000", "inproc://127.0.0.1:1234"])
+def test_schemes_granlib_cannot_use_are_refused_at_once(address):
+    from granlib.cluster import check_address
+    from granlib.params import ParameterError
+
+    with pytest.raises(ParameterError, match=f"tcp://HOST:PORT: {address[:3]}"):
+        check_address(address)
+
+
 def test_unreachable_scheduler_is_one_line():
     done = _granlib("sweep", "single", "--dq0", "-3", "--csv", "/tmp/never-written.csv",
                     "--scheduler", f"127.0.0.1:{_free_port()}")
@@ -162,3 +234,27 @@ def test_a_worker_killed_mid_run_loses_no_case(cluster, tmp_path):
     done = _granlib(*args[:-2], "--progress", "none", "--csv", str(local), "--jobs", "2")
     assert done.returncode == 0, done.stderr
     _same_csv(remote, local)
+
+
+def test_a_scheduler_killed_mid_run_is_one_line(cluster, tmp_path):
+    """Last in the module: it kills the scheduler."""
+    address, _, _ = cluster
+    out = tmp_path / "s.csv"
+    proc = subprocess.Popen([PYTHON, "-m", "granlib", "sweep", "single", "--method", "euler",
+                             "--step", "1e-6", "--dq0", "-3:-1:40", "--csv", str(out),
+                             "--progress", "lines", "--scheduler", address], cwd=ROOT,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stderr.readline()  # a first batch is done: the others are under way
+        assert line.startswith("granlib: ") and "of 40 cases" in line, line
+        _SCHEDULER["proc"].kill()
+        rest = proc.stderr.read()
+        assert proc.wait(120) == 1, rest
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    lines = [ln for ln in rest.splitlines() if not ln.endswith(" cases)")]  # progress
+    assert lines == [f"granlib: error: scheduler: lost the Dask scheduler at {address} mid-run "
+                     f"(FutureCancelledError); no output file was written"], rest
+    assert os.listdir(tmp_path) == []
