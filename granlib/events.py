@@ -589,8 +589,8 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
     Returns a dict: ``t``, ``y`` (the solver's output points), ``status`` (0 criterion met,
     1 t_max, 2 tip left, 3 switch limit, 4 step limit, 6 solver failure, 7 a joint reached
     the bed; 0 whenever the criterion was met), ``ended`` (what ended the run, the same codes,
-    0 only for the criterion or a permanent rest), ``stopping_time`` (the first instant every ``|q_i'|`` is below ``threshold``, or
-    None), ``phases``, ``steps``, ``pieces`` (for a
+    0 only for the criterion or a permanent rest), ``stopping_time`` (the first instant
+    every ``|q_i'|`` is below ``threshold``, or None), ``phases``, ``steps``, ``pieces`` (for a
     :class:`~granlib.integrators.PiecewiseSolution`), ``candidates`` (states at which the
     extremes of q, q' and z_tip are attained), ``switches``, ``failure`` and ``joint`` (the
     joint in the bed, or None).  With ``until_rest`` the run goes on past the criterion to a
