@@ -1,7 +1,5 @@
 """``python -m granlib``: see :mod:`granlib.cli`."""
 
-import sys
+from .cli import exit_process, main
 
-from .cli import main
-
-sys.exit(main())
+exit_process(main())

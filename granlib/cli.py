@@ -15,6 +15,7 @@ the exit code is 130 (SIGINT) or 143 (SIGTERM).
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import signal
@@ -26,17 +27,22 @@ _SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 def _on_signal(signum, _frame):
     """Kill the workers, remove a temporary file, say so in one line, exit 128 + signum."""
     sweep = sys.modules.get("granlib.sweep")  # not imported yet: no worker, no file
+    written = []
     try:
         getattr(sweep, "kill_workers", lambda: None)()
+        written = getattr(sweep, "written_files", list)()  # before the temporary files go
         getattr(sweep, "remove_temp_files", lambda: None)()
     finally:
-        _say_and_exit(signum)
+        _say_and_exit(signum, written)
 
 
-def _say_and_exit(signum):
+def _say_and_exit(signum, written=()):
+    # a signal after the file was renamed into place (as the command ends) must not deny it
+    done = (f"{written[-1]} was written, complete" if written else
+            "no output file was written")
     try:
-        os.write(2, f"granlib: interrupted by {_SIGNAL_NAMES.get(signum, signum)}; no output "
-                    f"file was written\n".encode())
+        os.write(2, f"granlib: interrupted by {_SIGNAL_NAMES.get(signum, signum)}; "
+                    f"{done}\n".encode())
     finally:
         os._exit(128 + signum)
 
@@ -54,9 +60,19 @@ def _running_as_program():
 
 
 # ``python -m granlib``: handle the signals before the heavy imports below (numpy, numba), so
-# that even a Ctrl-C during start-up ends with one line and 130
+# that even a Ctrl-C during start-up ends with one line and 130.  numpy is imported with the
+# signals blocked: the threads its BLAS starts then block them too, and a signal for the
+# process always goes to this thread (else one could land on a BLAS thread while the main
+# one ignores SIGINT to start a worker, and be lost); one that comes meanwhile is handled
+# right after that import (a few tenths of a second).
 if _running_as_program():
     _install_signal_handlers()
+    if hasattr(signal, "pthread_sigmask") and "numpy" not in sys.modules:
+        _held = signal.pthread_sigmask(signal.SIG_BLOCK, set(_SIGNAL_NAMES))
+        try:
+            import numpy  # noqa: F401
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, _held)
 
 from .cases import (  # noqa: E402
     CHAIN_DEFAULTS_TEXT,
@@ -79,6 +95,9 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+#: The reader of stdout went away (``| head``): 128 + SIGPIPE, what a shell shows for a Unix
+#: tool that SIGPIPE ended, with no message (Python ignores SIGPIPE, so it is done by hand).
+EXIT_PIPE = 141
 
 #: Above this estimated run time (s) a sweep needs ``--yes``.
 CONFIRM_SECONDS = 600.0
@@ -647,6 +666,80 @@ def main(argv=None) -> int:
             signal.signal(sig, handler)
 
 
+def _stdout_closed() -> bool:
+    """Whether stdout is a pipe or socket whose reader has gone (``| head`` has exited)."""
+    import select
+    import stat
+
+    try:
+        fd = sys.__stdout__.fileno()
+        if not (stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode)):
+            return False
+        poll = select.poll()
+        poll.register(fd, select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poll.poll(0))
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null: the unwritable text left in its buffer must not fail again
+    at the interpreter's exit."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.__stdout__.fileno())
+        os.close(null)
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
+#: errno of a write that cannot go through (a full disk or /dev/full, a quota, a file too
+#: large, an I/O error, a closed pipe).
+_OUTPUT_ERRNOS = {getattr(errno, n) for n in ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "EPIPE")
+                  if hasattr(errno, n)}
+
+
+def _output_error(exc) -> int | None:
+    """The exit code for ``exc`` if it is stdout's failure (a closed pipe: silently
+    :data:`EXIT_PIPE`; a full device: one line, :data:`EXIT_FAILURE`), else None."""
+    if exc.errno not in _OUTPUT_ERRNOS or exc.filename is not None:
+        return None  # a file's error, not a stream's
+    if isinstance(exc, BrokenPipeError) or exc.errno == errno.EPIPE:
+        if not _stdout_closed():
+            return None  # a worker's pipe, say: not the reader of stdout
+        _silence_stdout()
+        return EXIT_PIPE
+    _silence_stdout()
+    try:
+        print(f"granlib: error: cannot write the output: {exc.strerror}", file=sys.stderr)
+    except OSError:
+        pass
+    return EXIT_FAILURE
+
+
+def exit_process(code: int) -> None:
+    """End ``python -m granlib`` with ``code``: stdout and stderr flushed (a failure of the
+    output said as :func:`_output_error` says it), then ``os._exit``.
+
+    The interpreter's own shutdown is skipped: it resets SIGINT to the default action, so a
+    Ctrl-C in its last milliseconds killed the process silently (exit -2, 4 of 50 trials),
+    and it flushes stdout once more.  The handlers stay in force to the last instruction;
+    the work is done and the pool closed by then.
+    """
+    try:
+        sys.stdout.flush()
+    except OSError as exc:
+        handled = _output_error(exc)
+        if handled is None:
+            raise
+        code = handled if code == 0 else code
+    try:
+        sys.stderr.flush()
+    except OSError:
+        pass
+    os._exit(code)
+
+
 def _main(argv):
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -654,7 +747,14 @@ def _main(argv):
         args = parser.parse_args(_join_negative_values(argv))
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,
                "sweep": _run_sweep, "chain": _run_chain, "uq": _run_uq}
-        return run[args.command](args)
+        code = run[args.command](args)
+        sys.stdout.flush()  # a closed pipe or a full disk fails here, not at the exit
+        return code
+    except OSError as exc:
+        handled = _output_error(exc)
+        if handled is None:
+            raise
+        return handled
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -115,8 +115,11 @@ def _probe(address):
         except BaseException as exc:  # whatever the bytes make the decoder raise
             outcome["error"] = exc
 
+    from .sweep import signals_held
+
     thread = threading.Thread(target=run, name="granlib-dask-probe", daemon=True)
-    thread.start()
+    with signals_held():  # the process's signals stay the main thread's
+        thread.start()
     thread.join(CONNECT_TIMEOUT + 5.0)  # the wait_for above ends it first
     error, reply = outcome.get("error"), outcome.get("reply")
     not_dask = (f"scheduler: the server at {address} accepted the connection but did not "
@@ -207,8 +210,11 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
     with _QuietDask():
         _probe(address)
         with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"}):
+            from .sweep import signals_held
+
             try:
-                client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+                with signals_held():  # its event-loop thread must not take the signals
+                    client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
             except (OSError, DaskTimeout) as exc:
                 raise ParameterError(f"scheduler: cannot reach the Dask scheduler at "
                                      f"{address} ({type(exc).__name__}: {exc}); start one with "

@@ -25,10 +25,11 @@ case whose computation raises (a defect of granlib) becomes a row with ``status`
 :data:`FAILED` and the exception in ``message``; the other rows are kept.
 
 Processes.  The cases run on worker processes started with the ``spawn`` method: a worker
-ignores SIGINT (the parent decides), dies with its parent (``PR_SET_PDEATHSIG`` on Linux, and
-it polls its parent between cases elsewhere) and can be killed at once, even inside a compiled
-loop, which a thread in the same process cannot be.  :func:`kill_workers` and
-:func:`remove_temp_files` are what the command line's signal handler calls.
+ignores SIGINT from its first instruction (the parent decides), dies with its parent
+(``PR_SET_PDEATHSIG`` on Linux, and it polls its parent between cases elsewhere) and can be
+killed at once, even inside a compiled loop, which a thread in the same process cannot be.
+:func:`kill_workers` and :func:`remove_temp_files` are what the command line's signal handler
+calls.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask
@@ -54,7 +55,6 @@ import os
 import signal
 import stat
 import sys
-import tempfile
 import threading
 import time
 from multiprocessing.connection import wait as _wait_for
@@ -80,7 +80,8 @@ from .params import ParameterError, check_count, check_flag, check_number
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
-           "remove_temp_files", "PROGRESS_MODES", "write_cases", "row_digest", "resume_note"]
+           "remove_temp_files", "PROGRESS_MODES", "write_cases", "row_digest", "resume_note",
+           "written_files"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -643,6 +644,11 @@ def _umask() -> int:
 
 #: Temporary files being written (removed by the signal handler of the command line).
 _TEMP_FILES: set = set()
+#: Files this process has written and renamed into place (the signal handler's line names
+#: them rather than say that no file was written).
+WRITTEN: list = []
+#: Temporary file -> the file it is being renamed to.
+_RENAMING: dict = {}
 _SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
@@ -656,6 +662,50 @@ def remove_temp_files() -> None:
         _TEMP_FILES.discard(tmp)
 
 
+def written_files() -> list[str]:
+    """The files this process has written and renamed into place, a rename under way
+    included if it is done (safe to call from a signal handler, before
+    :func:`remove_temp_files`)."""
+    done = list(WRITTEN)
+    for tmp, path in list(_RENAMING.items()):
+        if not os.path.lexists(tmp) and path not in done:  # the rename is atomic
+            done.append(path)
+    return done
+
+
+def _name_max(folder) -> int:
+    """Longest file name the file system of ``folder`` takes (255 where it does not say)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (AttributeError, OSError, ValueError):
+        return 255
+
+
+def _create_temp(path: Path) -> tuple[int, str]:
+    """Create a new hidden temporary file beside ``path`` (``.NAME.XXXXXXXX.tmp``, the name
+    cut so that it fits however long NAME is) and return ``(fd, name)``.
+
+    The name is registered for the signal handler *before* the file exists: a signal at any
+    moment finds every temporary file that may exist, even when it reaches a thread other
+    than the one writing (blocking signals in one thread does not stop the others).
+    """
+    import secrets
+
+    keep = max(1, _name_max(path.parent) - len(".." + "0" * 8 + ".tmp"))
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        tmp = str(path.parent / f".{path.name[:keep]}.{secrets.token_hex(4)}.tmp")
+        _TEMP_FILES.add(tmp)
+        try:
+            return os.open(tmp, flags, 0o600), tmp
+        except FileExistsError:
+            _TEMP_FILES.discard(tmp)
+        except BaseException:
+            _TEMP_FILES.discard(tmp)
+            raise
+    raise FileExistsError(f"no free temporary name beside {path}")
+
+
 def _atomic_write(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file renamed into place; the mode is the
     existing file's, or that of the umask for a new file."""
@@ -663,27 +713,22 @@ def _atomic_write(path: Path, text: str) -> None:
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except FileNotFoundError:
         mode = 0o666 & ~_umask()
-    # the signals are held while the temporary file is created and registered, and while it
-    # is renamed and unregistered: the handler always knows whether there is one to remove
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        _TEMP_FILES.add(tmp)
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+    fd, tmp = _create_temp(path)
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
             os.fchmod(fh.fileno(), mode)
             os.fsync(fh.fileno())
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-        try:
-            os.replace(tmp, path)
-            _TEMP_FILES.discard(tmp)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        # recorded before the rename: a signal handler that finds the temporary file gone
+        # knows that ``path`` is in place (written_files)
+        _RENAMING[tmp] = str(path)
+        os.replace(tmp, path)
+        WRITTEN.append(str(path))
+        _TEMP_FILES.discard(tmp)
+        _RENAMING.pop(tmp, None)
     except BaseException:
+        _RENAMING.pop(tmp, None)
         if os.path.exists(tmp):
             os.unlink(tmp)
         _TEMP_FILES.discard(tmp)
@@ -795,6 +840,57 @@ def _unblock_signals(previous) -> None:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
+class signals_held:
+    """SIGINT and SIGTERM blocked in this thread for the ``with`` block, and so in every
+    thread started inside it (a thread inherits its creator's mask).
+
+    Start helper threads (tqdm's monitor, Dask's event loop, a probe) inside it: the kernel
+    then delivers a signal for the process only to the main thread, so that blocking them
+    there, or ignoring SIGINT while a worker starts (:class:`_workers_ignore_sigint`),
+    holds for the whole process; a signal is handled at the end of the block.
+    """
+
+    def __enter__(self):
+        self._held = _block_signals()
+        return self
+
+    def __exit__(self, *exc):
+        _unblock_signals(self._held)
+
+
+class _workers_ignore_sigint:
+    """Start processes with SIGINT ignored from their first instruction.
+
+    A spawned worker is a new interpreter: it imports site, numpy and numba for a second or
+    more before :func:`_worker_main` can ignore SIGINT, and a Ctrl-C to the process group in
+    that time printed its KeyboardInterrupt traceback (7 of 170 trials).  A disposition of
+    SIG_IGN is the one thing that survives ``exec``, and Python then installs no
+    KeyboardInterrupt handler; so the parent ignores SIGINT while it starts the process.
+
+    Used with SIGINT blocked (:func:`_block_signals`), so that a Ctrl-C in this window is
+    not lost: on Linux a blocked signal stays pending even while ignored, and is delivered
+    to the restored handler when unblocked.  Setting SIG_IGN discards a signal already
+    pending, so a pending one is left for the handler and the process started without the
+    shield (it is killed with the others); only a signal arriving between that check and the
+    next instruction would be lost.  Outside the main thread (no handler can be set) nothing
+    changes.
+    """
+
+    def __enter__(self):
+        self.saved = None
+        if threading.current_thread() is not threading.main_thread() \
+                or not hasattr(signal, "sigpending") \
+                or signal.SIGINT in signal.sigpending():
+            return self
+        self.saved = signal.getsignal(signal.SIGINT)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            signal.signal(signal.SIGINT, self.saved)
+
+
 def _worker_main(conn, parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -843,7 +939,8 @@ class WorkerPool:
         # shared stderr.  The signals wait until it is registered (the handler kills it then).
         blocked = _block_signals()
         try:
-            proc.start()
+            with _workers_ignore_sigint():
+                proc.start()
             _WORKERS.add(proc.pid)
         finally:
             _unblock_signals(blocked)
@@ -943,7 +1040,8 @@ class _Progress:
         if mode == "bar":
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, unit="case", file=sys.stderr)
+            with signals_held():  # its monitor thread must not take the process's signals
+                self.bar = tqdm(total=total, unit="case", file=sys.stderr)
 
     def update(self):
         self.done += 1

@@ -29,3 +29,99 @@ def test_t_max_after_the_stopping_time_is_the_final_status(kind, inputs):
     summary = run_case(kind, {**inputs, **LIMP, "t_max": 3.0}, until_rest=True)[1]
     assert summary["stopping_time"] < 3.0 and summary["regimes"][-1]["end"] == 3.0
     assert summary["final_status"] == "t_max reached before rest"
+
+
+# -- §4a: Ctrl-C to the process group: one line, whenever it comes ----------------------------
+
+import os  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import textwrap  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+
+def _ignored_signals(pid):
+    line = next(ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
+                if ln.startswith("SigIgn:"))
+    mask = int(line.split()[1], 16)
+    return {s for s in (signal.SIGINT, signal.SIGTERM) if mask & (1 << (s - 1))}
+
+
+@linux
+def test_a_worker_ignores_sigint_from_its_first_instruction():
+    from granlib.sweep import WorkerPool
+
+    with WorkerPool(1) as pool:
+        # at once: the new interpreter is still importing site, numpy, numba (a second or
+        # more), long before the worker's own code could ignore the signal
+        assert _ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
+def _program(tmp_path, prologue, argv):
+    """``python -m granlib ARGV`` in ``tmp_path``, ``prologue`` run first (a patch)."""
+    script = textwrap.dedent(prologue) + textwrap.dedent(f"""
+        import runpy, sys
+        sys.argv = ["granlib", *{argv!r}]
+        runpy.run_module("granlib", run_name="__main__", alter_sys=True)
+    """)
+    return subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_a_sigint_in_the_last_instant_still_gets_its_line(tmp_path):
+    # the interpreter's shutdown reset SIGINT to the default action, so a Ctrl-C there killed
+    # the process without a word (rc -2); the program now ends by os._exit with the handler
+    # still in force: the signal comes at that very call
+    done = _program(tmp_path, """
+        import os, signal
+        real = os._exit
+        def late(code):
+            os._exit = real
+            os.kill(os.getpid(), signal.SIGINT)
+            real(code)
+        os._exit = late
+    """, ["single"])
+    assert done.returncode == 130, done.stderr
+    assert done.stderr.splitlines() == ["granlib: interrupted by SIGINT; no output file was "
+                                        "written"]
+    assert "stopping time 0.430262 s" in done.stdout
+
+
+def test_a_signal_after_the_file_is_in_place_does_not_deny_it(tmp_path):
+    done = _program(tmp_path, """
+        import os, signal
+        real = os.replace
+        def replace(a, b):
+            real(a, b)
+            os.kill(os.getpid(), signal.SIGTERM)  # held until the rename is recorded
+        os.replace = replace
+    """, ["sweep", "single", "--dq0", "-3,-2", "--csv", "out.csv", "--jobs", "1",
+          "--progress", "none"])
+    assert done.returncode == 143, done.stderr
+    assert done.stderr.splitlines() == [f"granlib: interrupted by SIGTERM; "
+                                        f"{tmp_path / 'out.csv'} was written, complete"]
+    assert (tmp_path / "out.csv").read_text().count("\n") == 3
+
+
+# -- §4d: a closed pipe, a full disk ----------------------------------------------------------
+
+def test_a_closed_pipe_ends_silently_with_141(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "granlib", "single", "--json"], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # `| true`: the reader is gone before anything is written
+    err = proc.stderr.read()
+    assert proc.wait(120) == 141 and err == b""
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("argv", [["single"], ["reproduce"]])
+def test_a_full_device_is_one_line(tmp_path, argv):
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "granlib", *argv], cwd=tmp_path,
+                              stdout=full, stderr=subprocess.PIPE, text=True, timeout=300)
+    assert done.returncode == 1
+    assert done.stderr == "granlib: error: cannot write the output: No space left on device\n"
