@@ -291,7 +291,7 @@ def _resamples(text):
 
 
 def _add_uq_parser(sub):
-    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE
+    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE, MIN_RANGE
 
     uq = sub.add_parser("uq", help="uncertainty of the stopping time: Sobol indices and Monte "
                                    "Carlo over the coefficients' distributions")
@@ -316,7 +316,7 @@ def _add_uq_parser(sub):
                        help="the inputs to vary, comma-separated: the coefficients, rho and "
                             "the impact conditions [default: the six coefficients]")
         p.add_argument("--range", dest="rel_range", type=_number, default=DEFAULT_RANGE,
-                       help=f"relative range r in (0, {MAX_RANGE:g}] [default: "
+                       help=f"relative range r in [{MIN_RANGE:g}, {MAX_RANGE:g}] [default: "
                             f"{DEFAULT_RANGE:g}]")
         p.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
                        help="uniform on 1 +- r, normal (1 +- r at 2 sd) or lognormal "

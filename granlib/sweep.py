@@ -610,23 +610,66 @@ def _reusable_rows(kind, path):
 # -- output file ------------------------------------------------------------------------------
 
 def _target(out) -> Path:
-    """The file ``out`` names, symbolic links followed; raises unless it can be written."""
+    """The file ``out`` names, symbolic links followed; raises unless it can be written.
+
+    Checked before anything is computed, so that a sweep never fails at its end: the name's
+    length (and that of the temporary file beside it, which :func:`_create_temp` keeps within
+    the limit), a loop of symbolic links, a dangling link (whose own target's folder is named),
+    and a probe: a temporary file created and removed in the target's folder.
+    """
+    import errno
+
     if not isinstance(out, (str, os.PathLike)) or isinstance(out, bytes):
         raise ParameterError(f"csv must be a file path (got {out!r})")
     given = Path(out)
+    shown = _shown_path(out)
     if str(given) == "" or str(out).endswith(os.sep):
-        raise ParameterError(f"csv: {str(out)!r} is a folder, not a file")
+        raise ParameterError(f"csv: {shown} is a folder, not a file")
+    limit = _name_max(given.parent if given.parent.is_dir() else ".")
+    for part in given.parts:
+        if len(os.fsencode(part)) > limit:
+            raise ParameterError(f"csv: a file name may have at most {limit} bytes here; "
+                                 f"{_shown_path(part)} has {len(os.fsencode(part))}")
+    try:
+        os.stat(given)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ParameterError(f"csv: {shown} is a loop of symbolic links") from None
+        if exc.errno not in (errno.ENOENT, errno.ENOTDIR):
+            raise ParameterError(f"csv: cannot use {shown}: {exc.strerror}") from None
     target = Path(os.path.realpath(given))
     if target.is_dir():
-        raise ParameterError(f"csv: {str(out)!r} is a folder, not a file")
+        raise ParameterError(f"csv: {shown} is a folder, not a file")
     if not target.parent.is_dir():
-        raise ParameterError(f"csv: folder {str(given.parent)!r} does not exist")
+        if os.path.islink(given):
+            raise ParameterError(f"csv: {shown} is a symbolic link to {_shown_path(target)}, "
+                                 f"whose folder {_shown_path(target.parent)} does not exist")
+        raise ParameterError(f"csv: folder {_shown_path(given.parent)} does not exist")
+    if len(os.fsencode(target.name)) > _name_max(target.parent):
+        raise ParameterError(f"csv: {shown} leads to the name {_shown_path(target.name)}, "
+                             f"longer than the {_name_max(target.parent)} bytes allowed there")
     if os.path.lexists(target) and not stat.S_ISREG(os.stat(target).st_mode):
-        raise ParameterError(f"csv: {str(out)!r} is not a regular file (a device, a pipe or a "
+        raise ParameterError(f"csv: {shown} is not a regular file (a device, a pipe or a "
                              f"socket); give the path of a file")
     if not os.access(target.parent, os.W_OK):
-        raise ParameterError(f"csv: folder {str(target.parent)!r} is not writable")
+        raise ParameterError(f"csv: folder {_shown_path(target.parent)} is not writable")
+    try:  # the real test: what the final write will do, a temporary file beside the target
+        fd, tmp = _create_temp(target)
+    except OSError as exc:
+        raise ParameterError(f"csv: cannot write in folder {_shown_path(target.parent)}: "
+                             f"{exc.strerror}") from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    finally:
+        _TEMP_FILES.discard(tmp)
     return target
+
+
+def _shown_path(path) -> str:
+    """A path quoted for a one-line message, its middle cut when it is very long."""
+    text = repr(str(path))
+    return text if len(text) <= 80 else f"{text[:40]}...{text[-30:]}"
 
 
 def _umask() -> int:

@@ -44,7 +44,7 @@ import numpy as np
 from .cases import CHAIN_INPUTS, COEFFICIENTS, INPUTS, METHODS, resolve_chain, validate_case
 from .params import ParameterError, check_count, check_flag
 
-__all__ = ["DISTRIBUTIONS", "DEFAULT_RANGE", "MAX_RANGE", "Factor", "factors",
+__all__ = ["DISTRIBUTIONS", "DEFAULT_RANGE", "MAX_RANGE", "MIN_RANGE", "Factor", "factors",
            "varied_names", "sample", "run_study", "Study", "SobolIndices", "IndicesUndefined",
            "check_n_base", "MAX_N_BASE", "MIN_N_BASE"]
 
@@ -54,6 +54,17 @@ DISTRIBUTIONS = ("uniform", "normal", "lognormal")
 DEFAULT_RANGE = 0.3
 #: Largest relative range (a coefficient must stay positive).
 MAX_RANGE = 0.6
+#: Smallest relative range.  The stopping time is computed to a relative accuracy of about
+#: the solver's tolerance, 1e-11 (``granlib.events.RTOL``; events are then located to 4 eps).
+#: A range r moves it by about e * r, e the elasticity of the stopping time to the input,
+#: which is 1e-3 to 1 for the coefficients of the paper's cases; for that spread to stand
+#: 100 times above the solver's error even at e = 1e-3, r must be at least 1e-6.  Below it
+#: the indices would apportion numerical error (at r = 1e-16 they are noise; at 1e-20,
+#: 1 +- r is 1 in floating point and the distribution is empty).
+MIN_RANGE = 1e-6
+#: A stopping time whose spread over the runs is within this fraction of its size is taken
+#: as constant: 100 times the solver's relative tolerance (see MIN_RANGE).
+CONSTANT_SPREAD = 1e-9
 #: Smallest and largest number of base samples (powers of two, for the Sobol' sequence).
 MIN_N_BASE = 8
 #: The largest number of base samples.
@@ -79,7 +90,8 @@ def varied_names(kind: str, n_links: int = 2) -> tuple:
 @dataclass(frozen=True)
 class Factor:
     """One uncertain input: its name (an input of :data:`granlib.cases.INPUTS`), its
-    distribution (one of :data:`DISTRIBUTIONS`) and relative range ``r`` in (0, 0.6]."""
+    distribution (one of :data:`DISTRIBUTIONS`) and relative range ``r`` in [1e-6, 0.6]
+    (:data:`MIN_RANGE`, :data:`MAX_RANGE`)."""
 
     name: str
     distribution: str = "uniform"
@@ -103,9 +115,10 @@ class Factor:
 
 def _check_range(value):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
-            or not math.isfinite(value) or not 0.0 < value <= MAX_RANGE:
-        raise ParameterError(f"range must be a relative range in (0, {MAX_RANGE:g}] "
-                             f"(got {value!r})")
+            or not math.isfinite(value) or not MIN_RANGE <= value <= MAX_RANGE:
+        raise ParameterError(f"range must be a relative range in [{MIN_RANGE:g}, "
+                             f"{MAX_RANGE:g}] (got {value!r}); below {MIN_RANGE:g} the "
+                             f"stopping time's spread is the solver's error")
     return float(value)
 
 
@@ -327,8 +340,14 @@ class Study:
                                    f"stopping time ({reasons}): Sobol indices of the stopping "
                                    f"time are not defined; narrow the range or vary fewer "
                                    f"inputs")
-        if np.ptp(y) == 0.0:
-            raise IndicesUndefined(f"the stopping time of case {case + 1} does not vary")
+        spread = float(np.ptp(y))
+        if spread <= CONSTANT_SPREAD * float(np.max(np.abs(y))):
+            # a spread at the level of the solver's error: indices of it would be noise
+            raise IndicesUndefined(
+                f"the stopping time of case {case + 1} does not vary beyond the solver's "
+                f"accuracy (spread {spread:.2g} s over {y.size} runs, at most "
+                f"{CONSTANT_SPREAD:g} of its value): Sobol indices are not defined; widen "
+                f"the range or vary other inputs")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             res = sobol.analyze(_problem(self.factors), y, calc_second_order=False,

@@ -125,3 +125,69 @@ def test_a_full_device_is_one_line(tmp_path, argv):
                               stdout=full, stderr=subprocess.PIPE, text=True, timeout=300)
     assert done.returncode == 1
     assert done.stderr == "granlib: error: cannot write the output: No space left on device\n"
+
+
+# -- §4b: a range of round-off ----------------------------------------------------------------
+
+@pytest.mark.parametrize("value", [1e-20, 1e-16, 1e-7])
+def test_a_range_below_the_solvers_accuracy_is_refused_in_one_line(value, capsys):
+    from granlib.cli import main
+
+    assert main(["uq", "single", "--n-base", "8", "--range", repr(value)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"granlib: error: range must be a relative range in [1e-06, 0.6] (got "
+                   f"{value!r}); below 1e-06 the stopping time's spread is the solver's error"]
+
+
+def test_a_stopping_time_constant_to_round_off_has_no_indices():
+    import numpy as np
+
+    from granlib.uncertainty import IndicesUndefined, run_study
+
+    study = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1)
+    study.times[:, 0] = 0.43 * (1 + 1e-15 * np.random.default_rng(0).standard_normal(
+        study.times.shape[0]))  # what indices of round-off would be computed from
+    with pytest.raises(IndicesUndefined, match="does not vary beyond the solver's accuracy"):
+        study.sobol()
+
+
+# -- §4c: the output path, checked before anything is computed --------------------------------
+
+def _sweep(tmp_path, csv, capsys):
+    from granlib.cli import main
+
+    code = main(["sweep", "single", "--dq0", "-3,-2", "--csv", str(csv), "--jobs", "1",
+                 "--progress", "none"])
+    return code, capsys.readouterr().err.splitlines()
+
+
+def test_a_loop_of_symbolic_links_is_one_line(tmp_path, capsys):
+    (tmp_path / "a").symlink_to(tmp_path / "b")
+    (tmp_path / "b").symlink_to(tmp_path / "a")
+    code, err = _sweep(tmp_path, tmp_path / "a", capsys)
+    assert code == 2 and err == [f"granlib: error: csv: {str(tmp_path / 'a')!r} is a loop of "
+                                 f"symbolic links"]
+
+
+def test_a_name_over_255_bytes_is_one_line(tmp_path, capsys):
+    code, err = _sweep(tmp_path, tmp_path / ("x" * 300), capsys)
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith("granlib: error: csv: a file name may have at most 255 bytes")
+    assert err[0].endswith("has 300") and os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("length", [241, 248, 255])
+def test_a_long_name_within_the_limit_is_written(tmp_path, capsys, length):
+    # the temporary file's name (".NAME.XXXXXXXX.tmp", 14 more) is cut to fit
+    code, err = _sweep(tmp_path, tmp_path / ("y" * length), capsys)
+    assert code == 0, err
+    assert os.listdir(tmp_path) == ["y" * length]
+
+
+def test_a_dangling_link_names_the_missing_folder(tmp_path, capsys):
+    (tmp_path / "link.csv").symlink_to(tmp_path / "nodir" / "x.csv")
+    code, err = _sweep(tmp_path, tmp_path / "link.csv", capsys)
+    assert code == 2
+    assert err == [f"granlib: error: csv: {str(tmp_path / 'link.csv')!r} is a symbolic link to "
+                   f"{str(tmp_path / 'nodir' / 'x.csv')!r}, whose folder "
+                   f"{str(tmp_path / 'nodir')!r} does not exist"]

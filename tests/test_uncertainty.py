@@ -69,7 +69,7 @@ def test_distributions_of_the_multipliers(distribution):
     (lambda: factors("single", "beta,foo"), "vary: 'foo'"),
     (lambda: factors("single", "beta,beta"), "vary names an input twice"),
     (lambda: factors("single", "q10"), "vary: 'q10'"),
-    (lambda: factors("single", "beta", 0.0), "range must be a relative range in (0, 0.6]"),
+    (lambda: factors("single", "beta", 0.0), "range must be a relative range in [1e-06, 0.6]"),
     (lambda: factors("single", "beta", 0.7), "range must be"),
     (lambda: factors("single", "beta", float("nan")), "range must be"),
     (lambda: factors("single", "beta", 0.2, "gamma"), "distribution must be one of"),
@@ -222,7 +222,7 @@ def test_cli_uq_text_output(single_study, capsys):
 
 @pytest.mark.parametrize("argv, words", [
     (["uq", "single", "--n-base", "100"], "n_base must be a power of two in [8, 16384]"),
-    (["uq", "single", "--range", "0"], "range must be a relative range in (0, 0.6]"),
+    (["uq", "single", "--range", "0"], "range must be a relative range in [1e-06, 0.6]"),
     (["uq", "double", "--vary", "beta,q0"], "vary: 'q0'"),
     (["uq", "single", "--distribution", "cauchy"], "argument --distribution"),
     (["uq", "single", "--resume"], "resume needs --csv"),
