@@ -457,7 +457,7 @@ def _print_summary(kind, s):
               f"(ended by {ph['end_reason']})")
     if len(regimes) > 12:
         print(f"  ... {len(regimes) - 12} more regimes (see --json)")
-    if "stop_kind" in s:
+    if s.get("stop_kind") is not None:  # None: no stopping time, nothing to say of it
         print(f"  at the stopping time: {s['stop_kind']}")
     if s.get("rest_time") is not None:
         print(f"  at rest from {s['rest_time']:.6f} s")

@@ -381,9 +381,19 @@ def holding_torque_range(y, p):
         return torque_g, 0.0, 0.0
     s_h = forces.static_horizontal_bound(z, p[_DC], p[_RHO], p[_G], p[_ETAH])
     volume = forces.immersed_volume(z, p[_DC], math.cos(q))
-    s_p = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVP], p[_LAMP])
-    s_w = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVW], p[_LAMW])
-    ends_z = (lever_z * -s_p, lever_z * s_w)
+    # a lambda of hundreds on a tip deeper than the rod is wide: (z / d_c) ** lambda exceeds
+    # every float.  inf is then the true bound (the sand holds whatever is asked of it), so
+    # the overflow is no error to warn about (numpy's RuntimeWarning leaked onto stderr)
+    with np.errstate(over="ignore"):
+        s_p = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVP],
+                                           p[_LAMP])
+        s_w = forces.static_vertical_bound(z, volume, p[_DC], p[_RHO], p[_G], p[_ETAVW],
+                                           p[_LAMW])
+
+    def torque(lever, force):  # a lever of 0 carries no torque, even of an infinite bound
+        return 0.0 if lever == 0.0 else lever * force
+
+    ends_z = (torque(lever_z, -s_p), torque(lever_z, s_w))
     lowest = -abs(lever_x) * s_h + min(ends_z)
     highest = abs(lever_x) * s_h + max(ends_z)
     return torque_g, lowest, highest

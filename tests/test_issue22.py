@@ -191,3 +191,27 @@ def test_a_dangling_link_names_the_missing_folder(tmp_path, capsys):
     assert err == [f"granlib: error: csv: {str(tmp_path / 'link.csv')!r} is a symbolic link to "
                    f"{str(tmp_path / 'nodir' / 'x.csv')!r}, whose folder "
                    f"{str(tmp_path / 'nodir')!r} does not exist"]
+
+
+# -- §4f: an overflow is no warning -----------------------------------------------------------
+
+def test_an_infinite_static_bound_is_no_warning_and_the_run_ends_with_a_status():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy's overflow RuntimeWarning would raise
+        summary = run_case("single", {"q0": 60.0, "lambda_withdraw": 1000.0},
+                           until_rest=True)[1]
+    # (z / d_c) ** 1000 is beyond every float: the sand holds the rod where it stops
+    assert summary["status"] == 0 and summary["stop_kind"] == "rest"
+    assert summary["final_status"] == "at rest (held by the static resistance)"
+
+
+@pytest.mark.parametrize("argv", [["--dc", "1e-6"], ["--q0", "60"]])
+def test_the_issue_command_prints_no_warning(argv, capfd):
+    from granlib.cli import main
+
+    assert main(["single", "--lambda-withdraw", "1000", "--until-rest", *argv]) == 0
+    out, err = capfd.readouterr()  # the worker's stderr is the file descriptor's
+    assert err == "" and "at the stopping time: None" not in out
+    assert "not at rest: " in out or "at rest from" in out
