@@ -7,7 +7,7 @@ solutions.
 """
 
 __all__ = ["DoublePendulum", "ParameterError", "ResistanceCoefficients", "SinglePendulum",
-           "simulate_single", "simulate_double"]
+           "simulate_single", "simulate_double", "simulate_chain", "Chain"]
 __version__ = "0.1.0"
 
 
@@ -67,4 +67,7 @@ def __getattr__(name):
     if name == "simulate_double":
         from .double import simulate_double
         return simulate_double
+    if name in ("simulate_chain", "Chain"):
+        from . import chain
+        return getattr(chain, name)
     raise AttributeError(f"module 'granlib' has no attribute {name!r}")

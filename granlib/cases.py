@@ -23,6 +23,7 @@ from .params import (
     check_number,
     check_positive,
     check_range,
+    check_sequence,
 )
 
 __all__ = ["INPUTS", "COEFFICIENTS", "METHODS", "defaults", "run_case", "validate_case",
@@ -383,8 +384,7 @@ def _check_links(value):
 def _check_list(name, value):
     """A per-link list as a tuple of 1 ... CHAIN_MAX_LINKS finite floats."""
     allowed = f"{name} must be a list of 1 to {CHAIN_MAX_LINKS} numbers, one per link"
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
-        raise ParameterError(f"{allowed} (got {value!r})")
+    value = check_sequence(name, value, allowed + ", in order from the pivot")
     if not 1 <= len(value) <= CHAIN_MAX_LINKS:
         raise ParameterError(f"{allowed} (got {len(value)} numbers)")
     return tuple(check_number(f"{name}_{i}", v) for i, v in enumerate(value, start=1))

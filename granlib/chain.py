@@ -59,6 +59,7 @@ from .params import (
     check_number,
     check_range,
     check_run_options,
+    check_sequence,
 )
 
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
@@ -113,10 +114,9 @@ class Chain(_ChainRecord):
 
     def __post_init__(self):
         for name in ("m", "L"):
-            value = getattr(self, name)
-            if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-                raise ParameterError(f"{name} must be a list of 1 to {MAX_LINKS} numbers, one "
-                                     f"per link (got {value!r})")
+            value = check_sequence(name, getattr(self, name),
+                                   f"{name} must be a list of 1 to {MAX_LINKS} numbers, one "
+                                   f"per link, in order from the pivot")
             lower, upper = PHYSICAL_RANGE[name]
             unit = "kg" if name == "m" else "m"
             object.__setattr__(self, name, tuple(
@@ -233,9 +233,8 @@ def regime_model(p) -> RegimeModel:
 # --------------------------------------------------------------------------------------------
 
 def _as_list(name, value, n):
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
-        raise ParameterError(f"{name} must be a list of {n} numbers, one per link "
-                             f"(got {value!r})")
+    value = check_sequence(name, value, f"{name} must be a list of {n} numbers, one per link, "
+                                        f"in order from the pivot")
     if len(value) != n:
         raise ParameterError(f"{name} must hold one value per link: {n} (got {len(value)})")
     return list(value)

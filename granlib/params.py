@@ -25,6 +25,7 @@ __all__ = [
     "SinglePendulum",
     "DoublePendulum",
     "check_positive",
+    "check_sequence",
     "check_angle_deg",
     "check_number",
     "check_range",
@@ -46,7 +47,10 @@ class ParameterError(ValueError):
 
 
 def check_number(name: str, value) -> float:
-    """Return ``value`` as a float, or raise if it is not a real number (bools excluded)."""
+    """Return ``value`` as a float, or raise if it is not a real number (bools excluded); a
+    0-d numpy array of numbers (``np.array(30.0)``, what numpy reductions give) is one."""
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value[()]
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ParameterError(f"{name} must be a real number (got {value!r} of type "
                              f"{type(value).__name__})")
@@ -58,6 +62,21 @@ def check_number(name: str, value) -> float:
     if not math.isfinite(value):
         raise ParameterError(f"{name} must be a finite number (got {value!r})")
     return value
+
+
+def check_sequence(name: str, value, allowed: str):
+    """``value`` as a list if it is an ordered sequence (a list, a tuple, a 1-d array);
+    raise with ``allowed`` otherwise: a set or a dict has no order, so its values could not
+    be matched to the links."""
+    import collections.abc as abc
+
+    if isinstance(value, (str, bytes)) or not (
+            isinstance(value, abc.Sequence) or (isinstance(value, np.ndarray)
+                                                and value.ndim == 1)):
+        unordered = isinstance(value, (abc.Set, abc.Mapping, abc.MappingView))
+        why = f"a {type(value).__name__}, which has no order" if unordered else repr(value)
+        raise ParameterError(f"{allowed} (got {why})")
+    return list(value)
 
 
 def check_positive(name: str, value, upper: float | None = None) -> float:

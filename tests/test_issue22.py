@@ -215,3 +215,43 @@ def test_the_issue_command_prints_no_warning(argv, capfd):
     out, err = capfd.readouterr()  # the worker's stderr is the file descriptor's
     assert err == "" and "at the stopping time: None" not in out
     assert "not at rest: " in out or "at rest from" in out
+
+
+# -- §6: the library --------------------------------------------------------------------------
+
+def test_simulate_chain_is_exported_lazily():
+    done = subprocess.run([sys.executable, "-c", (
+        "import sys, granlib; assert 'numpy' not in sys.modules; "
+        "assert 'simulate_chain' in granlib.__all__ and 'Chain' in granlib.__all__; "
+        "from granlib import simulate_chain, Chain; "
+        "print(simulate_chain([75.0, 45.0], [-5.0, -5.0], Chain()).status)")],
+        capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout == "0\n", done.stderr
+
+
+def test_a_0d_array_is_a_scalar():
+    import numpy as np
+
+    from granlib.chain import simulate_chain
+    from granlib.single import simulate_single
+
+    assert simulate_single(np.array(30.0), np.array(-3.0)).stopping_time == \
+        simulate_single(30.0, -3.0).stopping_time
+    assert simulate_chain([np.array(75.0), 45.0], np.array([-5.0, -5.0])).status == 0
+    assert run_case("single", {"q0": np.array(30.0)})[1]["status"] == 0
+
+
+@pytest.mark.parametrize("value", [{80.0, 45.0}, frozenset({80.0, 45.0}),
+                                   {80.0: 1, 45.0: 2}, {80.0: 1, 45.0: 2}.keys()])
+def test_an_unordered_collection_is_refused_in_one_line(value):
+    from granlib.chain import Chain, simulate_chain
+    from granlib.params import ParameterError
+
+    with pytest.raises(ParameterError, match=r"^q0 must be a list of 2 numbers, one per link, "
+                                             r"in order from the pivot \(got a \w+, which has "
+                                             r"no order\)$"):
+        simulate_chain(value, [-5.0, -5.0])
+    with pytest.raises(ParameterError, match="which has no order"):
+        run_case("chain", {"q0": value})
+    with pytest.raises(ParameterError, match="^m must be .*which has no order"):
+        Chain(m=value, L=(0.3, 0.5))
