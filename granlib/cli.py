@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import errno
 import json
+import math
 import os
 import signal
 import sys
@@ -119,6 +120,11 @@ def _number(text):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if math.isinf(value) and "inf" not in text.lower():
+        # a literal beyond the float range (999...9) is not "inf": say what was given
+        shown = text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
+        raise argparse.ArgumentTypeError(f"{shown} is beyond the range of floating-point "
+                                         f"numbers (|x| < 1.8e308)")
     return value
 
 
@@ -372,6 +378,13 @@ def _run_uq(args):
         raise ParameterError(f"resamples must be an integer in [10, 10000] (got "
                              f"{args.resamples})")
     jobs = _check_jobs(args.jobs)
+    # everything run_study would refuse, refused before the estimate is printed
+    from .sweep import _target
+    from .uncertainty import _check_seed
+
+    _check_seed(args.seed)
+    if args.csv is not None:
+        _target(args.csv)
     runs = n_base * (len(facs) + 2)
     if args.scheduler is not None:
         from .cluster import check_address
@@ -423,8 +436,11 @@ def _print_uq(kind, case, facs, study, stats, indices, reason):
     print(f"  inputs: {', '.join(f.name for f in facs)}; {'; '.join(kinds)} around their "
           f"values; {study.n_base} base samples, {study.runs} runs, seed {study.seed}")
     if "mean" in stats:
-        print(f"  stopping time over {stats['draws']} independent draws: mean {stats['mean']:.6f}"
-              f" s, sd {stats['sd']:.6f} s, 5-95 %: {stats['q05']:.6f} to {stats['q95']:.6f} s")
+        stopped = stats["draws"] - stats["without_stopping_time"]
+        over = (f"{stats['draws']} independent draws" if stopped == stats["draws"] else
+                f"the {stopped} of {stats['draws']} independent draws that have one")
+        print(f"  stopping time over {over}: mean {stats['mean']:.6f} s, sd {stats['sd']:.6f} "
+              f"s, 5-95 %: {stats['q05']:.6f} to {stats['q95']:.6f} s")
     if stats["without_stopping_time"]:
         print(f"  {stats['without_stopping_time']} of {stats['draws']} draws have no stopping "
               f"time: " + "; ".join(f"{m} ({k} runs)" for m, k in study.messages[0].items()))

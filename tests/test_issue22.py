@@ -255,3 +255,36 @@ def test_an_unordered_collection_is_refused_in_one_line(value):
         run_case("chain", {"q0": value})
     with pytest.raises(ParameterError, match="^m must be .*which has no order"):
         Chain(m=value, L=(0.3, 0.5))
+
+
+# -- §5: messages that are true ---------------------------------------------------------------
+
+def test_a_huge_literal_is_not_called_inf(capsys):
+    from granlib.cli import main
+
+    assert main(["single", "--q0", "9" * 400]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["granlib: error: argument --q0: 999999999999...999999 (400 characters) is "
+                   "beyond the range of floating-point numbers (|x| < 1.8e308)"]
+
+
+@pytest.mark.parametrize("bad,words", [(["--seed", "99999999999"], "seed must be an integer"),
+                                       (["--csv", "/nonexistent-folder/x.csv"],
+                                        "csv: folder '/nonexistent-folder' does not exist")])
+def test_uq_validates_everything_before_its_estimate(bad, words, capsys):
+    from granlib.cli import main
+
+    assert main(["uq", "single", "--n-base", "16384", "--yes", *bad]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith(f"granlib: error: {words}"), err
+
+
+def test_the_mean_says_over_how_many_draws(capsys):
+    from granlib.cli import main
+
+    assert main(["uq", "single", "--q0", "20", "--dq0", "-2", "--vary", "dq0", "--range",
+                 "0.6", "--n-base", "8", "--jobs", "1", "--progress", "none"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[2].startswith("  stopping time over the 2 of 16 independent draws that have "
+                             "one: mean ")
+    assert out[3].startswith("  14 of 16 draws have no stopping time")
