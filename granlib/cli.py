@@ -23,7 +23,9 @@ process that happens as soon as the running compiled call returns, within about
 from __future__ import annotations
 
 import argparse
+import errno
 import json
+import math
 import os
 import signal
 import sys
@@ -34,17 +36,22 @@ _SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 def _on_signal(signum, _frame):
     """Kill the workers, remove a temporary file, say so in one line, exit 128 + signum."""
     sweep = sys.modules.get("granlib.sweep")  # not imported yet: no worker, no file
+    written = []
     try:
         getattr(sweep, "kill_workers", lambda: None)()
+        written = getattr(sweep, "written_files", list)()  # before the temporary files go
         getattr(sweep, "remove_temp_files", lambda: None)()
     finally:
-        _say_and_exit(signum)
+        _say_and_exit(signum, written)
 
 
-def _say_and_exit(signum):
+def _say_and_exit(signum, written=()):
+    # a signal after the file was renamed into place (as the command ends) must not deny it
+    done = (f"{written[-1]} was written, complete" if written else
+            "no output file was written")
     try:
-        os.write(2, f"granlib: interrupted by {_SIGNAL_NAMES.get(signum, signum)}; no output "
-                    f"file was written\n".encode())
+        os.write(2, f"granlib: interrupted by {_SIGNAL_NAMES.get(signum, signum)}; "
+                    f"{done}\n".encode())
     finally:
         os._exit(128 + signum)
 
@@ -62,9 +69,19 @@ def _running_as_program():
 
 
 # ``python -m granlib``: handle the signals before the heavy imports below (numpy, numba), so
-# that even a Ctrl-C during start-up ends with one line and 130
+# that even a Ctrl-C during start-up ends with one line and 130.  numpy is imported with the
+# signals blocked: the threads its BLAS starts then block them too, and a signal for the
+# process always goes to this thread (else one could land on a BLAS thread while the main
+# one ignores SIGINT to start a worker, and be lost); one that comes meanwhile is handled
+# right after that import (a few tenths of a second).
 if _running_as_program():
     _install_signal_handlers()
+    if hasattr(signal, "pthread_sigmask") and "numpy" not in sys.modules:
+        _held = signal.pthread_sigmask(signal.SIG_BLOCK, set(_SIGNAL_NAMES))
+        try:
+            import numpy  # noqa: F401
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, _held)
 
 from .cases import (  # noqa: E402
     CHAIN_DEFAULTS_TEXT,
@@ -80,6 +97,7 @@ from .cases import (  # noqa: E402
     is_fixed_step,
     validate_case,
 )
+from .cluster import ClusterError  # noqa: E402
 from .params import ParameterError  # noqa: E402
 
 __all__ = ["main", "build_parser"]
@@ -88,6 +106,9 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+#: The reader of stdout went away (``| head``): 128 + SIGPIPE, what a shell shows for a Unix
+#: tool that SIGPIPE ended, with no message (Python ignores SIGPIPE, so it is done by hand).
+EXIT_PIPE = 141
 
 #: A ``single``/``double``/``chain`` run predicted (:func:`predicted_seconds`) to compute for at
 #: most this long (s) runs in this process; a longer one on a worker process that a signal
@@ -115,6 +136,11 @@ def _number(text):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if math.isinf(value) and "inf" not in text.lower():
+        # a literal beyond the float range (999...9) is not "inf": say what was given
+        shown = text if len(text) <= 24 else f"{text[:12]}...{text[-6:]} ({len(text)} characters)"
+        raise argparse.ArgumentTypeError(f"{shown} is beyond the range of floating-point "
+                                         f"numbers (|x| < 1.8e308)")
     return value
 
 
@@ -290,7 +316,7 @@ def _resamples(text):
 
 
 def _add_uq_parser(sub):
-    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE
+    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE, MIN_RANGE
 
     uq = sub.add_parser("uq", help="uncertainty of the stopping time: Sobol indices and Monte "
                                    "Carlo over the coefficients' distributions")
@@ -315,7 +341,7 @@ def _add_uq_parser(sub):
                        help="the inputs to vary, comma-separated: the coefficients, rho and "
                             "the impact conditions [default: the six coefficients]")
         p.add_argument("--range", dest="rel_range", type=_number, default=DEFAULT_RANGE,
-                       help=f"relative range r in (0, {MAX_RANGE:g}] [default: "
+                       help=f"relative range r in [{MIN_RANGE:g}, {MAX_RANGE:g}] [default: "
                             f"{DEFAULT_RANGE:g}]")
         p.add_argument("--distribution", choices=DISTRIBUTIONS, default="uniform",
                        help="uniform on 1 +- r, normal (1 +- r at 2 sd) or lognormal "
@@ -371,6 +397,13 @@ def _run_uq(args):
         raise ParameterError(f"resamples must be an integer in [10, 10000] (got "
                              f"{args.resamples})")
     jobs = _check_jobs(args.jobs)
+    # everything run_study would refuse, refused before the estimate is printed
+    from .sweep import _target
+    from .uncertainty import _check_seed
+
+    _check_seed(args.seed)
+    if args.csv is not None:
+        _target(args.csv)
     runs = n_base * (len(facs) + 2)
     if args.scheduler is not None:
         from .cluster import check_address
@@ -406,8 +439,10 @@ def _run_uq(args):
     else:
         _print_uq(kind, case, facs, study, stats, indices, reason)
     if args.csv is not None:
+        from .sweep import resume_note
+
         print(f"wrote {args.csv}: {study.runs} runs ({study.computed} computed, "
-              f"{study.reused} reused)", file=sys.stderr)
+              f"{study.reused} reused){resume_note(study.resumed)}", file=sys.stderr)
     return 0
 
 
@@ -420,8 +455,11 @@ def _print_uq(kind, case, facs, study, stats, indices, reason):
     print(f"  inputs: {', '.join(f.name for f in facs)}; {'; '.join(kinds)} around their "
           f"values; {study.n_base} base samples, {study.runs} runs, seed {study.seed}")
     if "mean" in stats:
-        print(f"  stopping time over {stats['draws']} independent draws: mean {stats['mean']:.6f}"
-              f" s, sd {stats['sd']:.6f} s, 5-95 %: {stats['q05']:.6f} to {stats['q95']:.6f} s")
+        stopped = stats["draws"] - stats["without_stopping_time"]
+        over = (f"{stats['draws']} independent draws" if stopped == stats["draws"] else
+                f"the {stopped} of {stats['draws']} independent draws that have one")
+        print(f"  stopping time over {over}: mean {stats['mean']:.6f} s, sd {stats['sd']:.6f} "
+              f"s, 5-95 %: {stats['q05']:.6f} to {stats['q95']:.6f} s")
     if stats["without_stopping_time"]:
         print(f"  {stats['without_stopping_time']} of {stats['draws']} draws have no stopping "
               f"time: " + "; ".join(f"{m} ({k} runs)" for m, k in study.messages[0].items()))
@@ -454,7 +492,7 @@ def _print_summary(kind, s):
               f"(ended by {ph['end_reason']})")
     if len(regimes) > 12:
         print(f"  ... {len(regimes) - 12} more regimes (see --json)")
-    if "stop_kind" in s:
+    if s.get("stop_kind") is not None:  # None: no stopping time, nothing to say of it
         print(f"  at the stopping time: {s['stop_kind']}")
     if s.get("rest_time") is not None:
         print(f"  at rest from {s['rest_time']:.6f} s")
@@ -645,7 +683,14 @@ def _run_rerun(args):
 
 
 def _run_sweep(args):
-    from .sweep import _check_jobs, checked_grid, estimate_seconds, format_duration, run_sweep
+    from .sweep import (
+        _check_jobs,
+        checked_grid,
+        estimate_seconds,
+        format_duration,
+        resume_note,
+        run_sweep,
+    )
 
     kind = args.model
     order = getattr(args, "axis_order", None) or []
@@ -672,7 +717,7 @@ def _run_sweep(args):
                        scheduler=args.scheduler)
     invalid = f", {counts['invalid']} invalid (status -1)" if counts["invalid"] else ""
     print(f"wrote {args.csv}: {counts['cases']} cases ({counts['computed']} computed, "
-          f"{counts['reused']} reused{invalid})", file=sys.stderr)
+          f"{counts['reused']} reused{invalid}){resume_note(counts)}", file=sys.stderr)
     return 0
 
 
@@ -714,6 +759,80 @@ def main(argv=None) -> int:
             signal.signal(sig, handler)
 
 
+def _stdout_closed() -> bool:
+    """Whether stdout is a pipe or socket whose reader has gone (``| head`` has exited)."""
+    import select
+    import stat
+
+    try:
+        fd = sys.__stdout__.fileno()
+        if not (stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode)):
+            return False
+        poll = select.poll()
+        poll.register(fd, select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poll.poll(0))
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null: the unwritable text left in its buffer must not fail again
+    at the interpreter's exit."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.__stdout__.fileno())
+        os.close(null)
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
+#: errno of a write that cannot go through (a full disk or /dev/full, a quota, a file too
+#: large, an I/O error, a closed pipe).
+_OUTPUT_ERRNOS = {getattr(errno, n) for n in ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "EPIPE")
+                  if hasattr(errno, n)}
+
+
+def _output_error(exc) -> int | None:
+    """The exit code for ``exc`` if it is stdout's failure (a closed pipe: silently
+    :data:`EXIT_PIPE`; a full device: one line, :data:`EXIT_FAILURE`), else None."""
+    if exc.errno not in _OUTPUT_ERRNOS or exc.filename is not None:
+        return None  # a file's error, not a stream's
+    if isinstance(exc, BrokenPipeError) or exc.errno == errno.EPIPE:
+        if not _stdout_closed():
+            return None  # a worker's pipe, say: not the reader of stdout
+        _silence_stdout()
+        return EXIT_PIPE
+    _silence_stdout()
+    try:
+        print(f"granlib: error: cannot write the output: {exc.strerror}", file=sys.stderr)
+    except OSError:
+        pass
+    return EXIT_FAILURE
+
+
+def exit_process(code: int) -> None:
+    """End ``python -m granlib`` with ``code``: stdout and stderr flushed (a failure of the
+    output said as :func:`_output_error` says it), then ``os._exit``.
+
+    The interpreter's own shutdown is skipped: it resets SIGINT to the default action, so a
+    Ctrl-C in its last milliseconds killed the process silently (exit -2, 4 of 50 trials),
+    and it flushes stdout once more.  The handlers stay in force to the last instruction;
+    the work is done and the pool closed by then.
+    """
+    try:
+        sys.stdout.flush()
+    except OSError as exc:
+        handled = _output_error(exc)
+        if handled is None:
+            raise
+        code = handled if code == 0 else code
+    try:
+        sys.stderr.flush()
+    except OSError:
+        pass
+    os._exit(code)
+
+
 def _main(argv):
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -722,10 +841,20 @@ def _main(argv):
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,
                "sweep": _run_sweep, "chain": _run_chain, "uq": _run_uq,
                "rerun": _run_rerun}
-        return run[args.command](args)
+        code = run[args.command](args)
+        sys.stdout.flush()  # a closed pipe or a full disk fails here, not at the exit
+        return code
+    except OSError as exc:
+        handled = _output_error(exc)
+        if handled is None:
+            raise
+        return handled
     except (UsageError, ParameterError) as exc:
         print(f"granlib: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except ClusterError as exc:  # the cluster, not granlib nor the input, failed
+        print(f"granlib: error: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
     except (_Failure, RuntimeError) as exc:
         print(f"granlib: internal error (a defect of granlib, please report it): {exc}",
               file=sys.stderr)

@@ -4,8 +4,9 @@ A grid axis is a single value, a comma list (``30,45,60``) or ``START:STOP:N`` (
 spaced values from START to STOP inclusive).  Cases are the Cartesian product of the axes, in
 the order the axes are given, the last varying fastest.  Each CSV row holds every input under
 its flag's name, ``method``, ``until_rest``, the case's ``--json`` outputs (nested lists as JSON
-text) and ``model_version`` (:func:`granlib.cases.model_version`); every row has the same
-columns (:func:`granlib.cases.summary_keys`), empty where a value does not apply.
+text), ``model_version`` (:func:`granlib.cases.model_version`) and ``row_digest``
+(:func:`row_digest`, a checksum of the other cells); every row has the same columns
+(:func:`granlib.cases.summary_keys`), empty where a value does not apply.
 
 The chain (``kind="chain"``, :mod:`granlib.chain`).  An axis over ``n`` or a scalar is as above;
 an axis over a list (``q0``, ``dq0``, ``m``, ``L``: one value per link) is one comma list or
@@ -24,19 +25,22 @@ case whose computation raises (a defect of granlib) becomes a row with ``status`
 :data:`FAILED` and the exception in ``message``; the other rows are kept.
 
 Processes.  The cases run on worker processes started with the ``spawn`` method: a worker
-ignores SIGINT (the parent decides), dies with its parent (``PR_SET_PDEATHSIG`` on Linux, and
-it polls its parent between cases elsewhere) and can be killed at once, even inside a compiled
-loop, which a thread in the same process cannot be.  :func:`kill_workers` and
-:func:`remove_temp_files` are what the command line's signal handler calls.
+ignores SIGINT from its first instruction (the parent decides), dies with its parent
+(``PR_SET_PDEATHSIG`` on Linux, and it polls its parent between cases elsewhere) and can be
+killed at once, even inside a compiled loop, which a thread in the same process cannot be.
+:func:`kill_workers` and :func:`remove_temp_files` are what the command line's signal handler
+calls.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask
 (as ``open`` would), an existing one keeps its mode; a symbolic link is followed (the file it
 points to is replaced, the link stays); a target that is not a regular file (``/dev/null``, a
 pipe) is refused.  ``resume=True`` reuses the rows of an earlier file written by this granlib
-(same inputs, method, ``until_rest`` and model version), each checked as strictly as a fresh
-result; a file that is not such a sweep is refused and left untouched.  A resumed file is
-byte-identical to a fresh run of the same sweep.
+(same inputs, method, ``until_rest`` and model version) that are exactly what it wrote: each
+checked as strictly as a fresh result, and its ``row_digest`` matching its cells.  A file that
+is not such a sweep is refused and left untouched; a well-formed row whose digest does not
+match (an edited value) is computed again and counted (see :func:`_reusable_rows` for why
+it is not refused).  A resumed file is byte-identical to a fresh run of the same sweep.
 """
 
 from __future__ import annotations
@@ -52,7 +56,6 @@ import os
 import signal
 import stat
 import sys
-import tempfile
 import threading
 import time
 import types
@@ -79,7 +82,8 @@ from .params import ParameterError, check_count, check_flag, check_number
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
-           "remove_temp_files", "PROGRESS_MODES", "write_cases"]
+           "remove_temp_files", "PROGRESS_MODES", "write_cases", "row_digest", "resume_note",
+           "written_files"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -290,6 +294,11 @@ def _status_row(kind, method, until_rest, status, message):
 
 _META = ("method", "until_rest")
 _VERSION_COLUMN = "model_version"
+#: The last column: :func:`row_digest` of the row's other cells (``--resume`` reuses a row
+#: only if it matches).
+_DIGEST_COLUMN = "row_digest"
+#: Hex digits of a row digest: 64 bits, far beyond any accidental match.
+_DIGEST_LENGTH = 16
 _INT_COLUMNS = {"status", "steps", "switches", "sign_flips_x", "sign_flips_z"}
 _TEXT_COLUMNS = {"message", "stop_kind", "final_status"}
 _JSON_COLUMNS = {"phases", "regimes"}
@@ -307,9 +316,27 @@ def _output_keys(kind, method, until_rest):
 
 def columns(kind: str, method: str, until_rest: bool, extra=()) -> list[str]:
     """The header of a sweep file: inputs, method, until_rest, outputs, (extra outputs,
-    sorted), model_version."""
+    sorted), model_version, row_digest."""
     return (_input_columns(kind) + list(_META) + _output_keys(kind, method, until_rest)
-            + sorted(extra) + [_VERSION_COLUMN])
+            + sorted(extra) + [_VERSION_COLUMN, _DIGEST_COLUMN])
+
+
+def row_digest(header, cells) -> str:
+    """The ``row_digest`` cell of a row: the first 16 hex digits of a SHA-256 of the header
+    and of the row's cells (``model_version`` among them), all but the digest's own.
+
+    Any edit of a cell, two cells swapped (within a row, or between rows: the inputs are
+    cells too), or a row moved to another file's header changes it.  It is a checksum, not a
+    signature: it catches edits and damage, not someone who recomputes it on purpose.
+    """
+    import hashlib
+
+    if len(cells) != len(header) - 1 or header[-1] != _DIGEST_COLUMN:
+        raise ValueError("row_digest needs a sweep header and the row's other cells")
+    # the unit and record separators cannot occur in a cell granlib writes, so the encoding
+    # is one-to-one: "a,b" + "c" and "a" + "b,c" differ
+    text = "\x1f".join(header[:-1]) + "\x1e" + "\x1f".join(cells)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:_DIGEST_LENGTH]
 
 
 def _row_cells(kind, key_cells, method, until_rest, summary, out_keys):
@@ -502,10 +529,31 @@ def read_rows(path: Path) -> tuple[list[str], list[dict]]:
     return header, [dict(zip(header, r, strict=True)) for r in rows[1:]]
 
 
+class _Earlier:
+    """What ``--resume`` takes from an earlier file: ``rows`` (key -> row) it may reuse,
+    the ``extra`` columns of a later granlib, ``edited`` (rows whose digest does not match:
+    not reused) and ``legacy`` (a file of a granlib before row digests: nothing reused)."""
+
+    def __init__(self, rows, extra, edited=0, legacy=False):
+        self.rows, self.extra, self.edited, self.legacy = rows, extra, edited, legacy
+
+
 def _reusable_rows(kind, path):
     """The rows of an earlier sweep file of this granlib that ``--resume`` may reuse, by key
-    (input cells, method, until_rest, model version); raises ParameterError for a file that is
-    not such a sweep, or holds a row no fresh run could have written."""
+    (input cells, method, until_rest, model version), as an :class:`_Earlier`; raises
+    ParameterError for a file that is not such a sweep, or holds a row no fresh run could have
+    written.
+
+    A row is reused only if its ``row_digest`` matches its cells: exactly what granlib wrote.
+    A row that is well formed but fails the check (an edited value, cells swapped between
+    rows, a status changed with its message) is computed again rather than the file refused:
+    the file is granlib's own sweep (its header and every row's form say so), ``--resume``
+    asks for that sweep's correct and complete file, and recomputing the edited rows gives
+    it -- byte-identical to a fresh run -- at the cost of those rows only; the count of such
+    rows is reported (:func:`write_cases`), so nothing is dropped silently.  Damage to the
+    form (a cell granlib cannot have written) still refuses the file untouched: it may not be
+    a sweep at all.  Two verified rows with one key but other cells are both recomputed.
+    """
     header, rows = read_rows(path)
     refuse = f"csv: {str(path)!r} is not a granlib {kind}-pendulum sweep file"
     other = "double" if kind == "single" else "single"
@@ -519,9 +567,12 @@ def _reusable_rows(kind, path):
     if header[:len(_input_columns(other))] == _input_columns(other):
         raise ParameterError(f"{refuse} (it is a sweep of the {other} pendulum); remove it or "
                              f"choose another --csv")
+    # a file of a granlib before row digests ends with model_version: its rows cannot be
+    # verified, so none is reused (every case is computed and the file gets its digests)
+    legacy = header[-1:] == [_VERSION_COLUMN]
     if not rows or header[:len(_input_columns(kind))] != _input_columns(kind) \
             or header[len(_input_columns(kind)):][:2] != list(_META) \
-            or header[-1] != _VERSION_COLUMN:
+            or (not legacy and header[-2:] != [_VERSION_COLUMN, _DIGEST_COLUMN]):
         raise ParameterError(f"{refuse} (its header is not a sweep's header); remove it or "
                              f"choose another --csv")
     method, until_rest = rows[0]["method"], rows[0]["until_rest"]
@@ -530,10 +581,11 @@ def _reusable_rows(kind, path):
     out_keys = _output_keys(kind, method, until_rest == "true")
     base = columns(kind, method, until_rest == "true")
     extra = [c for c in header if c not in base]
-    if header != columns(kind, method, until_rest == "true", extra):
+    expected = columns(kind, method, until_rest == "true", extra)
+    if header != (expected[:-1] if legacy else expected):
         raise ParameterError(f"{refuse} (its columns are not those of a {method} sweep"
                              f"{' until rest' if until_rest == 'true' else ''})")
-    reusable, version = {}, model_version()
+    reusable, version, edited, clashing = {}, model_version(), 0, set()
     for number, row in enumerate(rows, start=2):
         if (row["method"], row["until_rest"]) != (method, until_rest):
             raise ParameterError(f"{refuse} (row {number}: another method or until_rest than "
@@ -543,32 +595,83 @@ def _reusable_rows(kind, path):
         except _BadCell as exc:
             raise ParameterError(f"{refuse} (row {number}, {exc}); the file is left as it "
                                  f"is: remove it or run without --resume") from None
-        if status not in (INVALID, FAILED) and row[_VERSION_COLUMN] == version:
-            key = (tuple(row[c] for c in _input_columns(kind)), method, until_rest == "true")
-            reusable[key] = row
-    return reusable, extra
+        if legacy or status in (INVALID, FAILED) or row[_VERSION_COLUMN] != version:
+            continue  # never reused (another model's rows are simply out of date)
+        if row[_DIGEST_COLUMN] != row_digest(header, [row[c] for c in header[:-1]]):
+            edited += 1
+            continue
+        key = (tuple(row[c] for c in _input_columns(kind)), method, until_rest == "true")
+        if key in reusable and reusable[key] != row:
+            clashing.add(key)
+        reusable[key] = row
+    for key in clashing:  # two true rows cannot differ: trust neither
+        del reusable[key]
+    return _Earlier(reusable, extra, edited + 2 * len(clashing), legacy)
 
 
 # -- output file ------------------------------------------------------------------------------
 
 def _target(out) -> Path:
-    """The file ``out`` names, symbolic links followed; raises unless it can be written."""
+    """The file ``out`` names, symbolic links followed; raises unless it can be written.
+
+    Checked before anything is computed, so that a sweep never fails at its end: the name's
+    length (and that of the temporary file beside it, which :func:`_create_temp` keeps within
+    the limit), a loop of symbolic links, a dangling link (whose own target's folder is named),
+    and a probe: a temporary file created and removed in the target's folder.
+    """
+    import errno
+
     if not isinstance(out, (str, os.PathLike)) or isinstance(out, bytes):
         raise ParameterError(f"csv must be a file path (got {out!r})")
     given = Path(out)
+    shown = _shown_path(out)
     if str(given) == "" or str(out).endswith(os.sep):
-        raise ParameterError(f"csv: {str(out)!r} is a folder, not a file")
+        raise ParameterError(f"csv: {shown} is a folder, not a file")
+    limit = _name_max(given.parent if given.parent.is_dir() else ".")
+    for part in given.parts:
+        if len(os.fsencode(part)) > limit:
+            raise ParameterError(f"csv: a file name may have at most {limit} bytes here; "
+                                 f"{_shown_path(part)} has {len(os.fsencode(part))}")
+    try:
+        os.stat(given)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ParameterError(f"csv: {shown} is a loop of symbolic links") from None
+        if exc.errno not in (errno.ENOENT, errno.ENOTDIR):
+            raise ParameterError(f"csv: cannot use {shown}: {exc.strerror}") from None
     target = Path(os.path.realpath(given))
     if target.is_dir():
-        raise ParameterError(f"csv: {str(out)!r} is a folder, not a file")
+        raise ParameterError(f"csv: {shown} is a folder, not a file")
     if not target.parent.is_dir():
-        raise ParameterError(f"csv: folder {str(given.parent)!r} does not exist")
+        if os.path.islink(given):
+            raise ParameterError(f"csv: {shown} is a symbolic link to {_shown_path(target)}, "
+                                 f"whose folder {_shown_path(target.parent)} does not exist")
+        raise ParameterError(f"csv: folder {_shown_path(given.parent)} does not exist")
+    if len(os.fsencode(target.name)) > _name_max(target.parent):
+        raise ParameterError(f"csv: {shown} leads to the name {_shown_path(target.name)}, "
+                             f"longer than the {_name_max(target.parent)} bytes allowed there")
     if os.path.lexists(target) and not stat.S_ISREG(os.stat(target).st_mode):
-        raise ParameterError(f"csv: {str(out)!r} is not a regular file (a device, a pipe or a "
+        raise ParameterError(f"csv: {shown} is not a regular file (a device, a pipe or a "
                              f"socket); give the path of a file")
     if not os.access(target.parent, os.W_OK):
-        raise ParameterError(f"csv: folder {str(target.parent)!r} is not writable")
+        raise ParameterError(f"csv: folder {_shown_path(target.parent)} is not writable")
+    try:  # the real test: what the final write will do, a temporary file beside the target
+        fd, tmp = _create_temp(target)
+    except OSError as exc:
+        raise ParameterError(f"csv: cannot write in folder {_shown_path(target.parent)}: "
+                             f"{exc.strerror}") from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    finally:
+        _TEMP_FILES.discard(tmp)
     return target
+
+
+def _shown_path(path) -> str:
+    """A path quoted for a one-line message, its middle cut when it is very long."""
+    text = repr(str(path))
+    return text if len(text) <= 80 else f"{text[:40]}...{text[-30:]}"
 
 
 def _umask() -> int:
@@ -586,6 +689,11 @@ def _umask() -> int:
 
 #: Temporary files being written (removed by the signal handler of the command line).
 _TEMP_FILES: set = set()
+#: Files this process has written and renamed into place (the signal handler's line names
+#: them rather than say that no file was written).
+WRITTEN: list = []
+#: Temporary file -> the file it is being renamed to.
+_RENAMING: dict = {}
 _SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
@@ -599,6 +707,50 @@ def remove_temp_files() -> None:
         _TEMP_FILES.discard(tmp)
 
 
+def written_files() -> list[str]:
+    """The files this process has written and renamed into place, a rename under way
+    included if it is done (safe to call from a signal handler, before
+    :func:`remove_temp_files`)."""
+    done = list(WRITTEN)
+    for tmp, path in list(_RENAMING.items()):
+        if not os.path.lexists(tmp) and path not in done:  # the rename is atomic
+            done.append(path)
+    return done
+
+
+def _name_max(folder) -> int:
+    """Longest file name the file system of ``folder`` takes (255 where it does not say)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (AttributeError, OSError, ValueError):
+        return 255
+
+
+def _create_temp(path: Path) -> tuple[int, str]:
+    """Create a new hidden temporary file beside ``path`` (``.NAME.XXXXXXXX.tmp``, the name
+    cut so that it fits however long NAME is) and return ``(fd, name)``.
+
+    The name is registered for the signal handler *before* the file exists: a signal at any
+    moment finds every temporary file that may exist, even when it reaches a thread other
+    than the one writing (blocking signals in one thread does not stop the others).
+    """
+    import secrets
+
+    keep = max(1, _name_max(path.parent) - len(".." + "0" * 8 + ".tmp"))
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        tmp = str(path.parent / f".{path.name[:keep]}.{secrets.token_hex(4)}.tmp")
+        _TEMP_FILES.add(tmp)
+        try:
+            return os.open(tmp, flags, 0o600), tmp
+        except FileExistsError:
+            _TEMP_FILES.discard(tmp)
+        except BaseException:
+            _TEMP_FILES.discard(tmp)
+            raise
+    raise FileExistsError(f"no free temporary name beside {path}")
+
+
 def _atomic_write(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file renamed into place; the mode is the
     existing file's, or that of the umask for a new file."""
@@ -606,27 +758,22 @@ def _atomic_write(path: Path, text: str) -> None:
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except FileNotFoundError:
         mode = 0o666 & ~_umask()
-    # the signals are held while the temporary file is created and registered, and while it
-    # is renamed and unregistered: the handler always knows whether there is one to remove
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        _TEMP_FILES.add(tmp)
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+    fd, tmp = _create_temp(path)
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
             os.fchmod(fh.fileno(), mode)
             os.fsync(fh.fileno())
-        held = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-        try:
-            os.replace(tmp, path)
-            _TEMP_FILES.discard(tmp)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        # recorded before the rename: a signal handler that finds the temporary file gone
+        # knows that ``path`` is in place (written_files)
+        _RENAMING[tmp] = str(path)
+        os.replace(tmp, path)
+        WRITTEN.append(str(path))
+        _TEMP_FILES.discard(tmp)
+        _RENAMING.pop(tmp, None)
     except BaseException:
+        _RENAMING.pop(tmp, None)
         if os.path.exists(tmp):
             os.unlink(tmp)
         _TEMP_FILES.discard(tmp)
@@ -700,6 +847,57 @@ def _unblock_signals(previous) -> None:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
+class signals_held:
+    """SIGINT and SIGTERM blocked in this thread for the ``with`` block, and so in every
+    thread started inside it (a thread inherits its creator's mask).
+
+    Start helper threads (tqdm's monitor, Dask's event loop, a probe) inside it: the kernel
+    then delivers a signal for the process only to the main thread, so that blocking them
+    there, or ignoring SIGINT while a worker starts (:class:`_workers_ignore_sigint`),
+    holds for the whole process; a signal is handled at the end of the block.
+    """
+
+    def __enter__(self):
+        self._held = _block_signals()
+        return self
+
+    def __exit__(self, *exc):
+        _unblock_signals(self._held)
+
+
+class _workers_ignore_sigint:
+    """Start processes with SIGINT ignored from their first instruction.
+
+    A spawned worker is a new interpreter: it imports site, numpy and numba for a second or
+    more before :func:`_worker_main` can ignore SIGINT, and a Ctrl-C to the process group in
+    that time printed its KeyboardInterrupt traceback (7 of 170 trials).  A disposition of
+    SIG_IGN is the one thing that survives ``exec``, and Python then installs no
+    KeyboardInterrupt handler; so the parent ignores SIGINT while it starts the process.
+
+    Used with SIGINT blocked (:func:`_block_signals`), so that a Ctrl-C in this window is
+    not lost: on Linux a blocked signal stays pending even while ignored, and is delivered
+    to the restored handler when unblocked.  Setting SIG_IGN discards a signal already
+    pending, so a pending one is left for the handler and the process started without the
+    shield (it is killed with the others); only a signal arriving between that check and the
+    next instruction would be lost.  Outside the main thread (no handler can be set) nothing
+    changes.
+    """
+
+    def __enter__(self):
+        self.saved = None
+        if threading.current_thread() is not threading.main_thread() \
+                or not hasattr(signal, "sigpending") \
+                or signal.SIGINT in signal.sigpending():
+            return self
+        self.saved = signal.getsignal(signal.SIGINT)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            signal.signal(signal.SIGINT, self.saved)
+
+
 def _worker_main(conn, parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -770,7 +968,7 @@ class WorkerPool:
         # shared stderr.  The signals wait until it is registered (the handler kills it then).
         blocked = _block_signals()
         try:
-            with _main_module_hidden():
+            with _main_module_hidden(), _workers_ignore_sigint():
                 proc.start()
             _WORKERS.add(proc.pid)
         finally:
@@ -871,7 +1069,8 @@ class _Progress:
         if mode == "bar":
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, unit="case", file=sys.stderr)
+            with signals_held():  # its monitor thread must not take the process's signals
+                self.bar = tqdm(total=total, unit="case", file=sys.stderr)
 
     def update(self):
         self.done += 1
@@ -954,7 +1153,10 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
               until_rest: bool = False, jobs: int | None = None, resume: bool = False,
               progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
     """Run the grid and write ``out`` atomically.  Returns counts of the cases, the rows
-    computed, reused and invalid.
+    computed, reused and invalid, and of the earlier file's rows not reused because their
+    ``row_digest`` does not match (``edited``); ``legacy`` is True when the earlier file has
+    no digests (an older granlib's: none of its rows is reused).  :func:`resume_note` says
+    the last two in words.
 
     ``progress`` is one of :data:`PROGRESS_MODES`, True (a bar on a terminal, lines
     otherwise), False or None (the same as True).  ``isolate`` runs even ``jobs=1`` on a worker
@@ -985,11 +1187,11 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
         keys = [tuple(_cell(float((defaults | c)[n])) for n in INPUTS[kind]) for c in cases]
     out_keys = _output_keys(kind, method, until_rest)
 
-    reused, old_extra = {}, []
+    reused, earlier = {}, _Earlier({}, [])
     if resume and os.path.lexists(target):
-        rows, old_extra = _reusable_rows(kind, target)
+        earlier = _reusable_rows(kind, target)
         for i, key in enumerate(keys):
-            old = rows.get((key, method, until_rest))
+            old = earlier.rows.get((key, method, until_rest))
             if old is not None and reasons[i] is None:
                 reused[i] = old
     rows, n_computed = _rows_of(kind, cases, reasons, method, until_rest, jobs, progress,
@@ -998,7 +1200,7 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
     extra = set()
     for i, row in enumerate(rows):
         if i in reused:
-            extra.update(old_extra)
+            extra.update(earlier.extra)
         else:
             extra.update(k for k in row if k not in out_keys and k != "method")
     header = columns(kind, method, until_rest, extra)
@@ -1007,17 +1209,33 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
     writer.writerow(header)
     for i, key in enumerate(keys):
         if i in reused:
-            writer.writerow([reused[i].get(c, "") for c in header])
+            cells = [reused[i].get(c, "") for c in header[:-1]]
         else:
-            writer.writerow(_row_cells(kind, key, method, until_rest, rows[i],
-                                       out_keys + sorted(extra)))
+            cells = _row_cells(kind, key, method, until_rest, rows[i], out_keys + sorted(extra))
+        writer.writerow(cells + [row_digest(header, cells)])
     try:
         _atomic_write(target, buf.getvalue())
     except OSError as exc:
         raise ParameterError(f"csv: cannot write {str(out)!r}: {exc.strerror}") from None
     invalid = sum(r is not None for r in reasons)
     return {"cases": len(keys), "computed": n_computed, "reused": len(reused),
-            "invalid": invalid}
+            "invalid": invalid, "edited": earlier.edited, "legacy": earlier.legacy}
+
+
+def resume_note(counts: dict) -> str:
+    """What ``--resume`` did not reuse and why, for the end of the command line's "wrote"
+    line: ``""``, or ``"; 1 row of the earlier file was edited (its row_digest does not
+    match) and was computed again"`` and the like."""
+    if counts.get("legacy"):
+        return ("; the earlier file has no row digests (an older granlib wrote it), so none "
+                "of its rows was reused")
+    n = counts.get("edited", 0)
+    if not n:
+        return ""
+    one = n == 1
+    return (f"; {n} row{'' if one else 's'} of the earlier file {'was' if one else 'were'} "
+            f"edited (the row_digest does not match) and {'was' if one else 'were'} not "
+            f"reused")
 
 
 def sweep_rows(kind: str, axes: dict, method: str = "events", until_rest: bool = False,
