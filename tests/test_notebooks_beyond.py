@@ -66,8 +66,10 @@ def _glued(nb: dict) -> dict:
     values = {}
     for cell in nb["cells"]:
         for out in cell.get("outputs", []):
-            name = out.get("metadata", {}).get("scrapbook", {}).get("name")
-            text = out.get("data", {}).get("application/papermill.record/text/plain")
+            scrapbook = out.get("metadata", {}).get("scrapbook", {})
+            name = scrapbook.get("name")
+            # displayed (plain mime types) or not (prefixed): the chapters display theirs
+            text = out.get("data", {}).get(scrapbook.get("mime_prefix", "") + "text/plain")
             if name and text is not None:
                 text = "".join(text) if isinstance(text, list) else text
                 text = re.sub(r"np\.(float|int)\d*\(([^()]*)\)", r"\2", text)
@@ -211,9 +213,16 @@ def test_conclusion_glues_granlib_numbers(paper_cases_to_rest):
                                                       abs=GLUE_TOL)
     assert glued["single_rest_slow"] == pytest.approx(single[-1].extras["rest_time"],
                                                       abs=GLUE_TOL)
-    assert 3.21 < glued["exit_speed_30"] < 3.22 and 1.09 < glued["exit_speed_20"] < 1.10
     assert glued["diag_rest_reversals"] >= 1
-    assert glued["far_held"] >= 45
+    # the exit speeds and the far-from-vertical numbers are the sweeps chapter's (one source):
+    # the conclusion pastes them
+    sweeps = _glued(_load("sweeps"))
+    assert 3.21 < sweeps["exit_speed_30"] < 3.22 and 1.09 < sweeps["exit_speed_20"] < 1.10
+    assert sweeps["exit_speed_grid_30"] >= sweeps["exit_speed_30"]
+    assert sweeps["held_plunging_45"] >= 150
+    source = "".join(_source(c) for c in _load("conclusion")["cells"])
+    for key in ("exit_speed_20", "exit_speed_30", "shortest_speed_45", "held_plunging_45"):
+        assert f"/notebooks/sweeps.ipynb::{key}" in source
 
 
 def test_rest_chapter_glues_granlib_rest_times(paper_cases_to_rest):
