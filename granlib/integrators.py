@@ -100,13 +100,18 @@ def track_extremes(y, z, ext, z_best):
     ``z_best`` the deepest so far.  Returns the new deepest depth.  The fixed-step loops of
     every model call it at every step."""
     m = y.size
+    # (copies as loops: a slice assignment compiles slowly; not put_column, whose call at
+    # every step of a monotonic stretch would cost run time)
     for j in range(m):
         if y[j] < ext[j, 2 * j]:
-            put_column(ext, 2 * j, y)
+            for r in range(m):
+                ext[r, 2 * j] = y[r]
         if y[j] > ext[j, 2 * j + 1]:
-            put_column(ext, 2 * j + 1, y)
+            for r in range(m):
+                ext[r, 2 * j + 1] = y[r]
     if z > z_best:
-        put_column(ext, 2 * m, y)
+        for r in range(m):
+            ext[r, 2 * m] = y[r]
     return max(z, z_best)  # (no rebinding inside a branch: the function is inlined)
 
 
