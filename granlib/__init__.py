@@ -24,6 +24,8 @@ _FROM_IMPORT = re.compile(r"from[ \t]+(\.+[\w.]*|granlib\b[\w.]*)[ \t]+import[ \
 _PLAIN_IMPORT = re.compile(r"import[ \t]+(granlib\.[\w.]+)")
 _TOP_LEVEL = re.compile(r"\n(?=[^\s#)\]}])")  # a line that starts a top-level statement
 _COMPILING = ("numba.", "njit", "register_jitable", "cfunc", "generated_jit")
+# docstrings and comments, which name numba freely (removed before a body is read)
+_PROSE = re.compile(r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|#[^\n]*')
 
 
 def _at_line_start(text, match):
@@ -62,18 +64,26 @@ def _imports(text, name, is_package, modules):
 
 def _helpers(text):
     """Top-level functions of a numba module that compile what they are given (``jit``,
-    ``make_euler_step`` ...): their body calls numba, or another such function."""
+    ``make_euler_step`` ...): their code (not their docstring or comments) calls numba, or
+    another such function."""
     calls = {}
     for chunk in _TOP_LEVEL.split(text):
         if chunk.startswith("def "):
-            name = chunk[4:chunk.find("(")].strip()
-            calls[name] = chunk
+            calls[chunk[4:chunk.find("(")].strip()] = [chunk, None]
+
+    def says(entry, words):
+        if not any(w in entry[0] for w in words):  # fast: most bodies name none of them
+            return False
+        if entry[1] is None:
+            entry[1] = _PROSE.sub("", entry[0])
+        return any(w in entry[1] for w in words)
+
     found, grown = set(), True
     while grown:
         grown = False
-        for name, chunk in calls.items():
-            if name not in found and (any(word in chunk for word in _COMPILING)
-                                      or any(f"{h}(" in chunk for h in found)):
+        for name, entry in calls.items():
+            if name not in found and (says(entry, _COMPILING)
+                                      or says(entry, [f"{h}(" for h in found])):
                 found.add(name)
                 grown = True
     return found

@@ -140,11 +140,16 @@ def test_the_scan_is_recursive_over_subpackages(copy):
     (copy / "models" / "table.py").write_text("SCALE = 2.0\n")
     (copy / "models" / "law.py").write_text(
         "from numba import njit\n\nfrom .table import SCALE\n\n\n@njit(cache=True)\n"
-        "def law(x):\n    return SCALE * x\n")
+        "def law(x):\n    return SCALE * x\n\n\n"
+        "def describe():\n    \"\"\"The law, a numba.njit function.\"\"\"\n"
+        "    return 'law'  # not njit(...) itself\n\n# a comment that names numba.njit\n")
     (copy / "models" / "user.py").write_text(
         "from ..integrators import jit\nfrom granlib.models import law\n\n\n@jit\n"
         "def twice(x):\n    return law.law(x)\n")
-    (copy / "models" / "plain.py").write_text("from ..double import simulate_double\n")
+    # a module that calls compiled code from Python, or a function whose docstring or
+    # comments name numba, is not compiled code
+    (copy / "models" / "plain.py").write_text(
+        "from ..double import simulate_double\nfrom .law import describe\n")
     modules = granlib.compiled_modules(copy)
     assert {"models/law.py", "models/table.py", "models/user.py"} <= set(modules)
     assert "models/plain.py" not in modules
