@@ -622,7 +622,7 @@ def _run_sweep(args):
     cases, reasons = checked_grid(kind, axes, args.method, args.until_rest)
     jobs = _check_jobs(args.jobs)
     valid = [c for c, r in zip(cases, reasons, strict=True) if r is None]
-    seconds = estimate_seconds(kind, valid, args.method, jobs)
+    seconds = estimate_seconds(kind, valid, args.method, jobs, args.until_rest)
     if args.scheduler is not None:
         from .cluster import check_address
 

@@ -780,44 +780,64 @@ def _atomic_write(path: Path, text: str) -> None:
 
 # -- work estimate ----------------------------------------------------------------------------
 
-#: Rough cost of one fixed step (s) and of one event-driven case (s) on this kind of machine
-#: (README "Speed": 1e8 Euler steps take ~10 s, RK4 ~30 s; an events case well under 0.1 s).
-_STEP_COST = {"euler": 1e-7, "rk4": 3e-7, "heun": 2e-7}
-_EVENTS_COST = {"single": 0.02, "double": 0.1}
+# Measured, on one process of the project's 2-core machine, by
+# ``python benchmarks/calibrate_estimate.py`` (run it again after a change of the numerics and
+# paste its table here).  The uncalibrated guesses before it (0.02 s per single case, 0.1 s per
+# double one) put a 131 072-run study at 21.8 min and demanded --yes for a 69 s run.
+
+#: Mean wall time (s) of one event-driven case, to the stopping time and until rest (the
+#: chain's for n = 2 and 3: it hardly grows with n).
+_CASE_COST = {"single/stop": 0.00065, "single/rest": 0.00083, "double/stop": 0.0033,
+              "double/rest": 0.0038, "chain/stop": 0.005, "chain/rest": 0.0053}
+#: Marginal wall time (s) of one fixed step, per model and method (the chain's per link).
+_STEP_COST = {"single/euler": 2.5e-07, "double/heun": 3.3e-07, "double/rk4": 6.2e-07,
+              "chain/euler": 1.5e-07, "chain/heun": 2.9e-07, "chain/rk4": 5.8e-07}
+#: Wall time (s) for worker processes to start and send a first result (spawn, imports,
+#: numba's cache): paid once, the workers starting side by side.
+_START_COST = 1.4
+#: Wall time (s) per case of the sweep's own process, which runs beside the workers on the
+#: same cores: validating the case, receiving its row, writing it and its digest.
+_PARENT_COST = 3.5e-4
 
 
-def estimate_seconds(kind: str, cases: list, method: str, jobs: int) -> float:
-    """A rough wall-clock estimate (s) of computing ``cases`` on ``jobs`` processes."""
+def estimate_seconds(kind: str, cases: list, method: str, jobs: int,
+                     until_rest: bool = False) -> float:
+    """Wall-clock estimate (s) of computing ``cases`` on ``jobs`` worker processes.
+
+    The start of the workers, the cases' work shared among them, each case costing the
+    measured mean of its model (``events``) or its number of fixed steps times the measured
+    cost of one, and this process's own serial work per case (tables calibrated by
+    ``benchmarks/calibrate_estimate.py``).  The cost of an
+    events case varies with its inputs (a case that leaves the bed at once is cheap, one
+    continued until rest dearer), so the estimate is good to a factor of about two for a grid,
+    not for one case.
+    """
+    if not cases:
+        return 0.0
+    work = sum(_case_seconds(kind, c, method, until_rest) for c in cases)
+    return _START_COST + work / max(1, min(jobs, len(cases))) + _PARENT_COST * len(cases)
+
+
+def _case_seconds(kind, case, method, until_rest):
+    """The estimated cost (s) of one case."""
     from .cases import defaults
 
     if kind == "chain":
-        return _estimate_chain(cases, method, jobs)
-    base = defaults(kind)
-    if is_fixed_step(method):
-        cost = _STEP_COST.get(method, 3e-7)
-        work = sum(min(c.get("t_max", base["t_max"]) / c.get("step", base["step"]), 1e8)
-                   for c in cases) * cost
-    else:
-        work = len(cases) * _EVENTS_COST[kind]
-    return work / max(1, min(jobs, len(cases)))
-
-
-def _estimate_chain(cases, method, jobs):
-    """A chain's estimate: the double pendulum's costs scaled by n / 2 (an events case) and
-    n (a fixed step, whose linear solve grows with n)."""
-    work = 0.0
-    for c in cases:
         try:
-            links = int(chain_cells(c)["n"])
+            links = int(chain_cells(case)["n"])
         except (TypeError, ValueError):
             links = 2
-        if is_fixed_step(method):
-            t_max = c.get("t_max", CHAIN_INPUTS["t_max"][0])
-            step = c.get("step", CHAIN_INPUTS["step"][0])
-            work += min(t_max / step, 1e8) * _STEP_COST.get(method, 3e-7) * links
-        else:
-            work += _EVENTS_COST["double"] * links / 2
-    return work / max(1, min(jobs, len(cases)))
+        if not is_fixed_step(method):  # one link runs the single pendulum's solution
+            model = "single" if links == 1 else "chain"
+            return _CASE_COST[f"{model}/rest" if until_rest else f"{model}/stop"]
+        t_max = case.get("t_max", CHAIN_INPUTS["t_max"][0])
+        step = case.get("step", CHAIN_INPUTS["step"][0])
+        return min(t_max / step, 1e8) * _STEP_COST.get(f"chain/{method}", 3e-7) * links
+    if not is_fixed_step(method):
+        return _CASE_COST[f"{kind}/rest" if until_rest else f"{kind}/stop"]
+    base = defaults(kind)
+    steps = min(case.get("t_max", base["t_max"]) / case.get("step", base["step"]), 1e8)
+    return steps * _STEP_COST.get(f"{kind}/{method}", 3e-7)
 
 
 def format_duration(seconds: float) -> str:

@@ -449,9 +449,12 @@ def test_progress_lines(tmp_path, capsys):
 
 
 def test_the_estimate_grows_with_n_and_the_steps():
+    # an events case costs about the same for n = 2 ... 6 (measured: 5 to 7 ms); one link is
+    # the single pendulum's
+    one = sweep.estimate_seconds("chain", [{"n": 1.0}], "events", 1)
     few = sweep.estimate_seconds("chain", [{"n": 2.0}], "events", 1)
     many = sweep.estimate_seconds("chain", [{"n": 6.0}], "events", 1)
-    assert 0 < few < many
+    assert 0 < one < few <= many
     fixed = sweep.estimate_seconds("chain", [{"n": 3.0, "step": 1e-8, "t_max": 1.0}], "rk4", 1)
     assert fixed > 10.0
 

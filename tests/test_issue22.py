@@ -288,3 +288,15 @@ def test_the_mean_says_over_how_many_draws(capsys):
     assert out[2].startswith("  stopping time over the 2 of 16 independent draws that have "
                              "one: mean ")
     assert out[3].startswith("  14 of 16 draws have no stopping time")
+
+
+def test_the_estimate_of_a_large_study_is_the_calibrated_one():
+    from granlib.cli import CONFIRM_SECONDS
+    from granlib.sweep import estimate_seconds
+
+    # uq single --n-base 16384: 131 072 runs, measured at 69 s on 2 processes; the old
+    # estimate said 21.8 min and demanded --yes
+    seconds = estimate_seconds("single", [{}] * 16384 * 8, "events", 2)
+    assert 30.0 < seconds < 140.0 and seconds < CONFIRM_SECONDS
+    # sweep of 20 000 cases, measured at 10.5 to 26 s; the old estimate said 3.3 min
+    assert 5.0 < estimate_seconds("single", [{}] * 20000, "events", 2) < 40.0

@@ -235,7 +235,7 @@ def test_a_huge_sweep_needs_yes(tmp_path, capsys):
     assert "estimated at" in err[0] and "--yes" in err[0] and "1000 cases" in err[0]
     assert not out.exists()
     assert sweep.estimate_seconds("single", [{}] * 10, "euler", 1) == pytest.approx(
-        10 * 1e5 * 1e-7)
+        sweep._START_COST + 10 * (1e5 * sweep._STEP_COST["single/euler"] + sweep._PARENT_COST))
 
 
 # -- files (issue 10 §5) ----------------------------------------------------------------------
