@@ -91,8 +91,8 @@ from .cases import (  # noqa: E402
     INPUTS,
     METHODS,
     case_summary,
+    case_seconds,
     chain_entry_names,
-    estimate_seconds,
     flag,
     is_fixed_step,
     validate_case,
@@ -531,12 +531,13 @@ def predicted_seconds(kind: str, inputs: dict, method: str, until_rest: bool) ->
     Returns
     -------
     float
-        A fixed-step run: :func:`granlib.cases.estimate_seconds` (its steps up to ``t_max``
-        times a step's cost).  An event-driven run: :data:`EVENTS_SECONDS`, an until-rest
-        run's scaled by ``t_max`` over its default (it follows the swings up to ``t_max``).
+        A fixed-step run: :func:`granlib.cases.case_seconds` (its steps up to ``t_max``
+        times a step's measured cost, no start-up).  An event-driven run:
+        :data:`EVENTS_SECONDS`, an until-rest run's scaled by ``t_max`` over its default (it
+        follows the swings up to ``t_max``).
     """
     if is_fixed_step(method):
-        return estimate_seconds(kind, [inputs], method, 1)
+        return case_seconds(kind, inputs, method, until_rest)
     seconds = EVENTS_SECONDS
     if until_rest:
         default = (CHAIN_INPUTS if kind == "chain" else INPUTS[kind])["t_max"][0]
@@ -698,7 +699,7 @@ def _run_sweep(args):
     cases, reasons = checked_grid(kind, axes, args.method, args.until_rest)
     jobs = _check_jobs(args.jobs)
     valid = [c for c, r in zip(cases, reasons, strict=True) if r is None]
-    seconds = estimate_seconds(kind, valid, args.method, jobs)
+    seconds = estimate_seconds(kind, valid, args.method, jobs, args.until_rest)
     if args.scheduler is not None:
         from .cluster import check_address
 
