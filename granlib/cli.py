@@ -1,4 +1,4 @@
-"""Command line: ``python -m granlib {single,double,chain,reproduce,sweep} ...``.
+"""Command line: ``python -m granlib {single,double,chain,reproduce,sweep,uq,rerun} ...``.
 
 Every physical parameter and coefficient has a flag (see :data:`granlib.cases.INPUTS`).  Bad
 input ends with exit code 2 and one line on stderr naming the parameter and its allowed range;
