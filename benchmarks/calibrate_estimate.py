@@ -1,7 +1,7 @@
-"""Calibration of the run-time estimate of sweeps and studies (``granlib.sweep.estimate_seconds``).
+"""Calibration of the run-time estimate of sweeps and studies (``granlib.cases.estimate_seconds``).
 
 Measures, on one process of this machine, what the estimate's table holds
-(``granlib.sweep._CASE_COST``, ``_STEP_COST``, ``_START_COST``, ``_PARENT_COST``):
+(``granlib.cases._CASE_COST``, ``_STEP_COST``, ``_START_COST``, ``_PARENT_COST``):
 
 * the mean wall time of one ``events`` case of each model (a grid of impact conditions around
   the paper's cases, as a sweep or an uncertainty study runs them), to the stopping time and
@@ -11,7 +11,7 @@ Measures, on one process of this machine, what the estimate's table holds
 * the start of a worker process (spawn, numba's cache loaded, a first case);
 * the serial work of the sweep's own process per case, from a real sweep of 2000 cases.
 
-and prints the table as Python to paste into ``granlib/sweep.py``, with the estimate of the
+and prints the table as Python to paste into ``granlib/cases.py``, with the estimate of the
 table now in force next to each measurement.  Run on a quiet machine:
 ``python benchmarks/calibrate_estimate.py [--quick]``.
 """
@@ -19,8 +19,8 @@ table now in force next to each measurement.  Run on a quiet machine:
 import sys
 import time
 
-from granlib.cases import case_summary
-from granlib.sweep import _CASE_COST, _PARENT_COST, _START_COST, _STEP_COST, WorkerPool, grid
+from granlib.cases import _CASE_COST, _PARENT_COST, _START_COST, _STEP_COST, case_summary
+from granlib.sweep import WorkerPool, grid
 
 QUICK = "--quick" in sys.argv
 

@@ -6,7 +6,7 @@ import stat
 
 import pytest
 
-from granlib import sweep
+from granlib import cases, sweep
 from granlib.cli import main
 from granlib.params import ParameterError
 from granlib.single import simulate_single
@@ -235,7 +235,7 @@ def test_a_huge_sweep_needs_yes(tmp_path, capsys):
     assert "estimated at" in err[0] and "--yes" in err[0] and "1000 cases" in err[0]
     assert not out.exists()
     assert sweep.estimate_seconds("single", [{}] * 10, "euler", 1) == pytest.approx(
-        sweep._START_COST + 10 * (1e5 * sweep._STEP_COST["single/euler"] + sweep._PARENT_COST))
+        cases._START_COST + 10 * (1e5 * cases._STEP_COST["single/euler"] + cases._PARENT_COST))
 
 
 # -- files (issue 10 §5) ----------------------------------------------------------------------
