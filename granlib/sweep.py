@@ -930,13 +930,13 @@ class _workers_ignore_sigint:
     SIG_IGN is the one thing that survives ``exec``, and Python then installs no
     KeyboardInterrupt handler; so the parent ignores SIGINT while it starts the process.
 
-    Used with SIGINT blocked (:func:`_block_signals`), so that a Ctrl-C in this window is
-    not lost: on Linux a blocked signal stays pending even while ignored, and is delivered
-    to the restored handler when unblocked.  Setting SIG_IGN discards a signal already
-    pending, so a pending one is left for the handler and the process started without the
-    shield (it is killed with the others); only a signal arriving between that check and the
-    next instruction would be lost.  Outside the main thread (no handler can be set) nothing
-    changes.
+    Used with SIGINT blocked (:func:`_block_signals`) and the helper threads blocking it too
+    (:class:`signals_held`), so that a Ctrl-C in this window is not lost: on Linux a blocked
+    signal stays pending even while ignored, and is delivered to the restored handler when
+    unblocked.  Setting SIG_IGN discards a signal already pending, so a pending one is left
+    for the handler and the process started without the shield (it is killed with the
+    others); only a signal arriving between that check and the next instruction would be
+    lost.  Outside the main thread (no handler can be set) nothing changes.
     """
 
     def __enter__(self):
@@ -947,6 +947,19 @@ class _workers_ignore_sigint:
             return self
         self.saved = signal.getsignal(signal.SIGINT)
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            from multiprocessing import resource_tracker
+        except ImportError:  # not POSIX: no tracker
+            return self
+        # Every spawned process needs multiprocessing's resource tracker, and the first start
+        # spawns it: here, so that it too ignores SIGINT from its start.  Starting it,
+        # ensure_running *unblocks* SIGINT and SIGTERM in this thread (SIG_UNBLOCK, not a
+        # restore), which in the middle of Process.start left a Ctrl-C ignored for good (1
+        # run of 80 ran to its end); they are blocked again at once.
+        try:
+            resource_tracker.ensure_running()
+        finally:
+            _block_signals()
         return self
 
     def __exit__(self, *exc):

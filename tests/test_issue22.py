@@ -300,3 +300,28 @@ def test_the_estimate_of_a_large_study_is_the_calibrated_one():
     assert 30.0 < seconds < 140.0 and seconds < CONFIRM_SECONDS
     # sweep of 20 000 cases, measured at 10.5 to 26 s; the old estimate said 3.3 min
     assert 5.0 < estimate_seconds("single", [{}] * 20000, "events", 2) < 40.0
+
+
+@linux
+def test_sigint_stays_blocked_through_a_workers_start():
+    # multiprocessing's resource tracker, started by the first spawn, unblocks SIGINT and
+    # SIGTERM (SIG_UNBLOCK) in the middle of Process.start, while SIGINT is ignored there: a
+    # Ctrl-C then was lost and the sweep ran to its end (1 run of 80)
+    script = textwrap.dedent("""
+        import signal
+        from multiprocessing import popen_spawn_posix
+        from granlib.sweep import WorkerPool
+        masks = []
+        real = popen_spawn_posix.Popen._launch
+        def launch(self, process_obj):
+            real(self, process_obj)
+            masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, set()))
+        popen_spawn_posix.Popen._launch = launch
+        with WorkerPool(2):
+            pass
+        assert len(masks) == 2 and all(signal.SIGINT in m for m in masks), masks
+        assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
