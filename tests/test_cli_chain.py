@@ -262,7 +262,7 @@ BAD = [
     (["--n", "-1"], "n must be an integer in [1, 6]"),
     (["--n", "2.5"], "n must be an integer in [1, 6]"),
     (["--n", "nan"], "n must be an integer in [1, 6]"),
-    (["--n", "1e400"], "n must be an integer in [1, 6]"),
+    (["--n", "1e400"], "argument --n: 1e400 is beyond the range of floating-point numbers"),
     (["--n", "two"], "argument --n: expected a number"),
     (["--L", "0.3,-0.5"], "L_2 must be in [0.0001, 100] m"),
     (["--L", "0,0.5"], "L_1 must be in [0.0001, 100] m"),
