@@ -93,7 +93,9 @@ def put_column(a, k, y):
         a[r, k] = y[r]
 
 
-@register_jitable(inline="always")
+# inlined as numba IR before typing (not a typed overload's inlining, which retypes the caller
+# at each call site: granlib.double says more)
+@numba.njit(inline="always")
 def track_extremes(y, z, ext, z_best):
     """Keep in ``ext`` (m, 2m + 1) the states of smallest and largest ``y[j]`` (columns 2j,
     2j + 1) and of the deepest tip (column 2m) seen so far; ``z`` is the tip depth of ``y``,
