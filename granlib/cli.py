@@ -9,15 +9,15 @@ Signals.  A compiled loop cannot be interrupted from inside: a signal is handled
 compiled call returns.  So a run that can last (``reproduce``, ``sweep``, ``uq``, a fixed-step
 run of many steps, an until-rest run with a long ``--t-max``) runs on a worker process
 (:class:`granlib.sweep.WorkerPool`) that the signal handler kills at once, even ``sweep --jobs
-1``.  A ``single``, ``double`` or ``chain`` run predicted (:func:`predicted_seconds`) to
-compute for at most :data:`IN_PROCESS_SECONDS` runs in this process: every ``--method
+1``.  A ``single``, ``double`` or ``chain`` run predicted (``predicted_seconds``) to
+compute for at most ``IN_PROCESS_SECONDS`` runs in this process: every ``--method
 events`` run (an until-rest one up to five times the default ``--t-max``) and the single
 pendulum's Euler at its default step.  That saves the worker's start (about a second: a new
 interpreter that imports numpy and numba and loads the compiled code again); the output is the
 same.  On SIGINT or SIGTERM the workers are killed at once, a temporary file being written is
 removed, one line is printed and the exit code is 130 (SIGINT) or 143 (SIGTERM); in this
 process that happens as soon as the running compiled call returns, within about
-:data:`IN_PROCESS_SECONDS`.
+``IN_PROCESS_SECONDS``.
 """
 
 from __future__ import annotations
@@ -110,7 +110,7 @@ EXIT_TERMINATED = 143
 #: tool that SIGPIPE ended, with no message (Python ignores SIGPIPE, so it is done by hand).
 EXIT_PIPE = 141
 
-#: A ``single``/``double``/``chain`` run predicted (:func:`predicted_seconds`) to compute for at
+#: A ``single``/``double``/``chain`` run predicted (``predicted_seconds``) to compute for at
 #: most this long (s) runs in this process; a longer one on a worker process that a signal
 #: kills at once.  In this process a signal waits for the compiled call that runs: this bounds
 #: the wait, while a worker would add about a second to every run.

@@ -187,7 +187,7 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
     ``func`` must be importable on the workers (a module-level function of granlib) and
     should not raise (``granlib.sweep._row`` turns an exception into a row).  Raises
     :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, does not
-    answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (:func:`_probe`), has no
+    answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (``_probe``), has no
     worker or a worker runs another granlib model; :class:`ClusterError` when the scheduler
     is lost mid-run; and RuntimeError when a batch is lost for good (it killed worker after
     worker).  Dask's own log lines are held back meanwhile: the exception says it all.

@@ -225,9 +225,9 @@ def chain_points(q_deg, q0_deg, chain):
     Returns a dict with ``joints`` ((n + 1, 2): O, the ends of links 1 ... n, the last being
     the tip T), ``E`` (x, z) (m), ``surface`` (m below O), ``z_T`` and ``L_E`` (m).  The joints
     are those of :func:`granlib.chain_study.joint_positions`; ``z_T`` and ``L_E`` come from the
-    generated chain terms (:func:`granlib.chain.chain_terms`).
+    generated chain terms (:func:`granlib.dynamics.chain_terms`).
     """
-    from .chain import chain_terms
+    from .dynamics import chain_terms
     from .chain_study import joint_positions
 
     n = chain.n

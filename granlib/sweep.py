@@ -39,7 +39,7 @@ pipe) is refused.  ``resume=True`` reuses the rows of an earlier file written by
 (same inputs, method, ``until_rest`` and model version) that are exactly what it wrote: each
 checked as strictly as a fresh result, and its ``row_digest`` matching its cells.  A file that
 is not such a sweep is refused and left untouched; a well-formed row whose digest does not
-match (an edited value) is computed again and counted (see :func:`_reusable_rows` for why
+match (an edited value) is computed again and counted (see ``_reusable_rows`` for why
 it is not refused).  A resumed file is byte-identical to a fresh run of the same sweep.
 """
 
