@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -92,8 +93,23 @@ def main(argv=None) -> int:
     notebooks = slow_first(toc_notebooks())
     start = time.perf_counter()
     failed = 0
+    signal.signal(signal.SIGTERM, _interrupted)
+    try:
+        failed = _run(cache, notebooks, args, CacheBundleIn, nbformat)
+    except KeyboardInterrupt:
+        # the pool was terminated on the way out: its workers shut their kernels down
+        print("book/execute.py: interrupted; the build is not started", file=sys.stderr)
+        return 130
+    print(f"{len(notebooks) - failed} of {len(notebooks)} notebooks executed in "
+          f"{time.perf_counter() - start:.0f} s, {args.jobs} at a time", flush=True)
+    return 1 if failed else 0
+
+
+def _run(cache, notebooks, args, CacheBundleIn, nbformat) -> int:
+    """Execute ``notebooks`` on the pool, store each in ``cache``; the number that failed."""
+    failed = 0
     # spawn: each worker a fresh interpreter (the kernels are processes of their own anyway)
-    with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
+    with multiprocessing.get_context("spawn").Pool(args.jobs, initializer=_worker_start) as pool:
         for path, text, error, seconds in pool.imap_unordered(
                 _execute_star, [(str(p), args.timeout) for p in notebooks]):
             name = Path(path).relative_to(ROOT)
@@ -106,13 +122,22 @@ def main(argv=None) -> int:
                                                       path), check_validity=False,
                                         overwrite=True)
             print(f"{name}: executed in {seconds:.1f} s", flush=True)
-    print(f"{len(notebooks) - failed} of {len(notebooks)} notebooks executed in "
-          f"{time.perf_counter() - start:.0f} s, {args.jobs} at a time", flush=True)
-    return 1 if failed else 0
+    return failed
 
 
 def _execute_star(args):
     return _execute(*args)
+
+
+def _worker_start():
+    """In a pool worker: Ctrl-C is the parent's to handle; SIGTERM (the pool terminated)
+    unwinds the execution, so that nbclient shuts its kernel down instead of leaving it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+
+
+def _interrupted(signum, _frame):
+    raise KeyboardInterrupt(signum)
 
 
 if __name__ == "__main__":

@@ -228,7 +228,13 @@ _OVERFLOW_JS = r"""() => {
         const m = c.querySelector('mjx-math') || c;
         check(m, c.getAttribute('display') === 'true' ? 'equation' : 'inline math');
     });
-    article.querySelectorAll('img').forEach(i => check(i, 'image'));
+    // a multi-panel figure on a narrow screen scrolls in its box by design (granlib.js: at 90 %
+    // of its drawn width, so that its labels stay readable); the box itself must fit
+    article.querySelectorAll('img').forEach(i => {
+        const wide = i.closest('.granlib-wide-figure');
+        if (wide) check(wide, 'scrolling figure');
+        else check(i, 'image');
+    });
     article.querySelectorAll('figure').forEach(f => check(f, 'figure'));
     const page = document.documentElement;
     if (page.scrollWidth > window.innerWidth + 1) {
@@ -331,8 +337,11 @@ def expected_figures(docname: str) -> int:
     nb = _executed(docname)
     if nb is None:
         return 0
+    # a glued output (metadata.scrapbook) is shown where it is pasted, not in its cell
+    # (book/_ext/granlib_book.py), whether it was glued with display or not
     plain = sum(any(k.endswith("image/png") for k in out.get("data", {}))
-                for cell in nb["cells"] for out in cell.get("outputs", []))
+                for cell in nb["cells"] for out in cell.get("outputs", [])
+                if "scrapbook" not in out.get("metadata", {}))
     glue_path = EXECUTED / f"{docname}.glue.json"
     glued_images = set()
     if glue_path.exists():
