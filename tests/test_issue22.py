@@ -54,11 +54,18 @@ def _ignored_signals(pid):
 def test_a_worker_ignores_sigint_from_its_first_instruction():
     from granlib.sweep import WorkerPool
 
-    with WorkerPool(1) as pool:
-        # at once: the new interpreter is still importing site, numpy, numba (a second or
-        # more), long before the worker's own code could ignore the signal
-        assert _ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    # this process's handler as the test found it (another test of the session may have set
+    # its own): the pool must give back exactly that one
+    before = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with WorkerPool(1) as pool:
+            # at once: the new interpreter is still importing site, numpy, numba (a second or
+            # more), long before the worker's own code could ignore the signal
+            assert _ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def _program(tmp_path, prologue, argv):

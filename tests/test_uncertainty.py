@@ -228,7 +228,9 @@ def test_cli_uq_text_output(single_study, capsys):
     (["uq", "single", "--resume"], "resume needs --csv"),
     (["uq", "single", "--scheduler", "nowhere"], "scheduler must be a Dask scheduler's address"),
     (["uq", "double", "--m1", "0", "--n-base", "8"], "m1"),
-    (["uq", "double", "--n-base", "16384"], "add --yes"),
+    # above 10 min with the calibrated costs (131 072 chain runs on one process: ~12 min); a
+    # double-pendulum study of that size is ~4 min on two and runs without --yes
+    (["uq", "chain", "--n-base", "16384", "--jobs", "1"], "add --yes"),
 ])
 def test_cli_uq_bad_input(argv, words, capsys):
     assert main(argv) == 2
