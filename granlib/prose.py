@@ -209,7 +209,7 @@ def printed_digits(rows: Sequence[tuple[float, str, float | None, float | None]]
         How to name the paper's method in the sentence.
     significant : int
         The significant digits the paper prints (Mathematica's six; it drops trailing zeros,
-        so "0.53981" is 0.539810).
+        so a printed value with five decimals may stand for six).
 
     A printed value is "the model's" when the exact solution rounds to it; otherwise its last
     digits carry the method's step error.  The sentence counts both.
