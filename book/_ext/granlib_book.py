@@ -152,31 +152,9 @@ class ChapterParameters(SphinxDirective):
             raise self.error(f"chapter-parameters: {exc}") from None
         header = ["name", "type", "default", "allowed", "unit", "meaning"]
         assert len(header) == len(schema.TABLE_COLUMNS)
-        table = nodes.table(classes=["granlib-parameters"])
-        group = nodes.tgroup(cols=len(header))
-        table += group
-        for _ in header:
-            group += nodes.colspec(colwidth=1)
-        head = nodes.thead()
-        group += head
-        head += self._row(header, code=())
-        body = nodes.tbody()
-        group += body
-        for row in rows:
-            # name and default as code (what a reader types); the others as text
-            body += self._row(row, code=(0, 2))
-        return [table]
-
-    @staticmethod
-    def _row(cells, code) -> nodes.row:
-        row = nodes.row()
-        for i, text in enumerate(cells):
-            entry = nodes.entry()
-            para = nodes.paragraph()
-            para += nodes.literal(text, text) if i in code else nodes.Text(text)
-            entry += para
-            row += entry
-        return row
+        # name and default as code (what a reader types); the others as text
+        return [_table(header, rows, [1] * len(header), code=(0, 2),
+                       classes=["granlib-parameters"])]
 
 
 #: Sphinx's LaTeX writer sets a table of more rows than this as a longtable.
@@ -323,9 +301,9 @@ def _glued_outputs_shown_where_pasted() -> None:
     inline.extract_glue_data_cell = _drop_glued_outputs(inline.extract_glue_data_cell)
 
 
-def _table(headers, rows, widths) -> nodes.table:
-    """A docutils table of text cells."""
-    table = nodes.table()
+def _table(headers, rows, widths, code=(), classes=()) -> nodes.table:
+    """A docutils table of text cells; the body's columns ``code`` set as code."""
+    table = nodes.table(classes=list(classes))
     group = nodes.tgroup(cols=len(headers))
     table += group
     for width in widths:
@@ -334,12 +312,15 @@ def _table(headers, rows, widths) -> nodes.table:
     group += head
     body = nodes.tbody()
     group += body
-    for target, cells in ((head, [headers]), (body, rows)):
+    for target, cells, literal in ((head, [headers], ()), (body, rows, code)):
         for cells_ in cells:
             row = nodes.row()
-            for text in cells_:
+            for i, text in enumerate(cells_):
+                text = str(text)
+                para = nodes.paragraph()
+                para += nodes.literal(text, text) if i in literal else nodes.Text(text)
                 entry = nodes.entry()
-                entry += nodes.paragraph(text=str(text))
+                entry += para
                 row += entry
             target += row
     return table
