@@ -238,9 +238,10 @@ def _add_chain_flags(parser, as_axes):
                              "(events only)")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(rerun: bool = True) -> argparse.ArgumentParser:
     """The parser of ``python -m granlib``: the commands ``single``, ``double``, ``chain``,
-    ``reproduce`` and ``sweep`` with a flag for every input (``--help`` lists them)."""
+    ``reproduce``, ``sweep``, ``uq`` and ``rerun`` with a flag for every input (``--help``
+    lists them); ``rerun=False`` gives ``rerun`` its name and help line only."""
     parser = _Parser(prog="python -m granlib",
                      description="A kinematic chain plunging into granular matter.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -279,10 +280,19 @@ def build_parser() -> argparse.ArgumentParser:
                             f"minutes")
         _add_scheduler_flag(p)
     _add_uq_parser(sub)
-    from .rerun import add_parser as add_rerun_parser  # granlib.rerun: papermill + Sphinx
+    if rerun:
+        from .rerun import add_parser as add_rerun_parser  # granlib.rerun: papermill + Sphinx
 
-    add_rerun_parser(sub)
+        add_rerun_parser(sub, _RERUN_HELP)
+    else:
+        # a command that is not rerun needs only its name in the list (importing granlib.rerun
+        # and granlib.chapter_params, for the chapters' names in its help, cost ~50 ms of a
+        # short command)
+        sub.add_parser("rerun", help=_RERUN_HELP)
     return parser
+
+
+_RERUN_HELP = "execute a chapter with other parameters and render it as a page"
 
 
 def _add_scheduler_flag(p):
@@ -835,8 +845,9 @@ def exit_process(code: int) -> None:
 
 
 def _main(argv):
-    parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
+    # the rerun command in full only when it is asked for
+    parser = build_parser(rerun=not argv or argv[0] in ("rerun", "-h", "--help"))
     try:
         args = parser.parse_args(_join_negative_values(argv))
         run = {"single": _run_model, "double": _run_model, "reproduce": _run_reproduce,

@@ -704,15 +704,16 @@ _EPILOG = (
     "[...] or {...} as YAML; -f FILE a YAML file.  Later ones override earlier ones.")
 
 
-def add_parser(subparsers) -> None:
-    """Add the ``rerun`` command to the command line's subparsers."""
+def add_parser(subparsers, help_text: str) -> None:
+    """Add the ``rerun`` command to the command line's subparsers (``help_text``: its line in
+    ``python -m granlib --help``, the command line's own)."""
     import argparse
     import textwrap
 
     epilog = "\n".join(line if line.startswith("  ") else textwrap.fill(line, 79)
                        for line in _EPILOG.splitlines())
     p = subparsers.add_parser(
-        "rerun", help="execute a chapter with other parameters and render it as a page",
+        "rerun", help=help_text,
         description=textwrap.fill(_DESCRIPTION, 79), epilog=epilog,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     from .chapter_params import CHAPTER_NAMES

@@ -227,8 +227,8 @@ def chain_points(q_deg, q0_deg, chain):
     are those of :func:`granlib.chain_study.joint_positions`; ``z_T`` and ``L_E`` come from the
     generated chain terms (:func:`granlib.dynamics.chain_terms`).
     """
-    from .dynamics import chain_terms
     from .chain_study import joint_positions
+    from .dynamics import chain_terms
 
     n = chain.n
     q, q0 = np.radians(q_deg), np.radians(q0_deg)
