@@ -106,6 +106,9 @@ lab: $(STAMP)
 BOOK_JOBS ?= 2
 book: $(STAMP)
 	$(NB_ENV) $(PY) book/execute.py _build/.jupyter_cache --jobs $(BOOK_JOBS)
+	@# viewcode keeps a source page whose module is older than the page, links and all: after
+	@# an API page changed, a kept page linked to anchors that no longer exist
+	rm -rf _build/html/_modules
 	$(NB_ENV) $(VENV)/bin/jupyter-book build . --all -W -n --keep-going
 	@echo "The book is built: open $(CURDIR)/_build/html/index.html"
 
