@@ -13,11 +13,13 @@ $(VENV):
 	$(PYTHON) -m venv $(VENV)
 
 # The venv is installed from the lock (every package of the environment at its locked version,
-# pip included); requirements.txt is the human list of direct pins the lock is made from.
+# pip included); requirements.txt is the human list of direct pins the lock is made from.  The
+# installer is uv at its locked version (pip puts it in the venv first): it installs the 178
+# packages in about 15 s, where pip takes about 1.5 min.
 $(STAMP): $(LOCK) pyproject.toml | $(VENV)
-	$(PY) -m pip install --quiet "$$(grep -i '^pip==' $(LOCK))"
-	$(PY) -m pip install --quiet -r $(LOCK)
-	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) -m pip install --quiet "$$(grep -i '^uv==' $(LOCK))"
+	$(PY) -m uv pip install --quiet --python $(PY) -r $(LOCK)
+	$(PY) -m uv pip install --quiet --python $(PY) --no-deps -e .
 	touch $(STAMP)
 
 # Regenerate the lock after a change to requirements.txt: a fresh venv in a temporary folder,
@@ -100,9 +102,10 @@ lab: $(STAMP)
 	$(NB_ENV) $(VENV)/bin/jupyter lab --notebook-dir=notebooks \
 		$(if $(filter 0,$(USER_ID)),--allow-root) $(LAB_ARGS)
 
-# The book: every notebook re-executed, two at a time (book/execute.py, into the execution
-# cache the build reads), then every page rebuilt (--all: Sphinx would otherwise skip
-# unchanged pages and keep results computed with an older granlib); warnings are errors.
+# The book: the notebooks executed two at a time (book/execute.py, into the execution cache the
+# build reads; a notebook is executed again only if its code, granlib or the lock changed since
+# it was stored), then every page rebuilt (--all: Sphinx would otherwise keep pages it has not
+# re-read); warnings are errors.
 BOOK_JOBS ?= 2
 book: $(STAMP)
 	$(NB_ENV) $(PY) book/execute.py _build/.jupyter_cache --jobs $(BOOK_JOBS)

@@ -23,10 +23,10 @@ exclude_patterns:
   - README.md
 
 execute:
-  # `make book` executes every notebook afresh, two at a time, into this cache before the
-  # build (book/execute.py empties it first: it is keyed on the notebooks' code only, so a
-  # kept entry would hide a change in granlib); the build then reads the executed notebooks
-  # from it.  A notebook missing from the cache is executed by the build itself.
+  # `make book` executes the notebooks two at a time into this cache before the build
+  # (book/execute.py: an entry is kept only while the notebook's code, granlib and the lock are
+  # those it was executed with); the build then reads the executed notebooks from it.  A
+  # notebook missing from the cache is executed by the build itself.
   execute_notebooks: cache
   cache: _build/.jupyter_cache
   timeout: 600

@@ -2,19 +2,26 @@
 
 ``make book`` runs this before ``jupyter-book build``: myst-nb executes the notebooks one after
 the other while it reads them, which leaves one of the machine's two cores idle most of the
-time.  Here every notebook of ``_toc.yml`` is executed afresh (the cache is emptied first: it is
-keyed on the notebooks' code only, so a kept entry would hide a change of granlib) on a pool of
-processes, each kernel in its notebook's folder, and the executed notebooks are stored in the
-jupyter-cache folder that the build, with ``execute_notebooks: cache``, reads; it then finds
-every notebook executed and executes none.  A notebook that fails is reported with its error,
-and the exit code is 1 (the build is not started).
+time.  Here the notebooks of ``_toc.yml`` are executed on a pool of processes, each kernel in
+its notebook's folder, and the executed notebooks are stored in the jupyter-cache folder that
+the build, with ``execute_notebooks: cache``, reads; it then finds every notebook executed and
+executes none.  A notebook that fails is reported with its error, and the exit code is 1 (the
+build is not started).
 
-Usage: ``python book/execute.py CACHE_DIR [--jobs N] [--timeout S]``.
+What is executed: jupyter-cache keys an entry on the notebook's code cells only, so the cache
+folder also holds a digest of everything else a result depends on (:func:`inputs_digest`: the
+granlib package, the locked environment, this script).  When that digest differs, the cache is
+emptied and every notebook executed; when it is the same, only the notebooks whose code changed
+since they were stored are (a second ``make book``, or the one ``make test`` runs after it,
+executes nothing that it would compute the same).  ``--fresh`` executes all of them anyway.
+
+Usage: ``python book/execute.py CACHE_DIR [--jobs N] [--timeout S] [--fresh]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import multiprocessing
 import shutil
 import signal
@@ -29,6 +36,24 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The notebooks that take longest, longest first (measured by a build of December 2026): the
 #: pool starts them first so that it does not end waiting on one of them.
 SLOW_FIRST = ("uncertainty", "chains", "convergence", "interpretations", "animation")
+
+
+#: The file in the cache folder that holds :func:`inputs_digest` of the stored entries.
+DIGEST_FILE = "granlib-inputs.sha256"
+
+
+def inputs_digest(root: Path = ROOT) -> str:
+    """A digest of what the notebooks' results depend on besides their own code: every file of
+    the ``granlib`` package (sources and generated modules), the lock of the environment,
+    ``pyproject.toml`` and this script."""
+    digest = hashlib.sha256()
+    files = sorted(p for p in (root / "granlib").rglob("*")
+                   if p.is_file() and "__pycache__" not in p.parts)
+    files += [root / "requirements.lock", root / "pyproject.toml", Path(__file__).resolve()]
+    for path in files:
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
 
 
 def toc_notebooks(toc: Path = ROOT / "_toc.yml") -> list[Path]:
@@ -81,16 +106,28 @@ def main(argv=None) -> int:
     parser.add_argument("cache", type=Path, help="the jupyter-cache folder the build reads")
     parser.add_argument("--jobs", type=int, default=2, help="notebooks at once [2]")
     parser.add_argument("--timeout", type=int, default=600, help="seconds per cell [600]")
+    parser.add_argument("--fresh", action="store_true",
+                        help="execute every notebook, whatever the cache holds")
     args = parser.parse_args(argv)
 
     import nbformat
     from jupyter_cache import get_cache
     from jupyter_cache.base import CacheBundleIn
 
-    if args.cache.exists():
+    digest = inputs_digest()
+    stamp = args.cache / DIGEST_FILE
+    kept = (not args.fresh and stamp.is_file()
+            and stamp.read_text(encoding="utf-8").strip() == digest)
+    if not kept and args.cache.exists():
         shutil.rmtree(args.cache)
     cache = get_cache(args.cache)
-    notebooks = slow_first(toc_notebooks())
+    stamp.write_text(digest + "\n", encoding="utf-8")
+    listed = toc_notebooks()
+    notebooks = slow_first([p for p in listed if not _cached(cache, p, nbformat)])
+    if not notebooks:
+        print("book/execute.py: every notebook is in the cache, executed with this granlib "
+              "and environment; nothing to execute", flush=True)
+        return 0
     start = time.perf_counter()
     failed = 0
     signal.signal(signal.SIGTERM, _interrupted)
@@ -101,7 +138,8 @@ def main(argv=None) -> int:
         print("book/execute.py: interrupted; the build is not started", file=sys.stderr)
         return 130
     print(f"{len(notebooks) - failed} of {len(notebooks)} notebooks executed in "
-          f"{time.perf_counter() - start:.0f} s, {args.jobs} at a time", flush=True)
+          f"{time.perf_counter() - start:.0f} s, {args.jobs} at a time; "
+          f"{len(listed) - len(notebooks)} taken from the cache", flush=True)
     return 1 if failed else 0
 
 
@@ -123,6 +161,15 @@ def _run(cache, notebooks, args, CacheBundleIn, nbformat) -> int:
                                         overwrite=True)
             print(f"{name}: executed in {seconds:.1f} s", flush=True)
     return failed
+
+
+def _cached(cache, path: Path, nbformat) -> bool:
+    """Whether ``cache`` holds ``path`` executed with its current code."""
+    try:
+        cache.match_cache_notebook(nbformat.read(path, as_version=4))
+    except KeyError:
+        return False
+    return True
 
 
 def _execute_star(args):

@@ -70,9 +70,11 @@ def test_make_lab_starts_and_prints_its_url(tmp_path):
         specs = json.load(opener.open(f"{base}/kernelspecs?token={token}", timeout=30))
         assert specs["default"] == "python3" and "python3" in specs["kernelspecs"]
     finally:
-        os.killpg(proc.pid, signal.SIGTERM)  # make, the shell and jupyter: the test's group
-        try:
+        try:  # make, the shell and jupyter: the test's group (gone if make lab ended)
+            os.killpg(proc.pid, signal.SIGTERM)
             proc.wait(timeout=30)
+        except ProcessLookupError:
+            proc.wait()
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
