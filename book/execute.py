@@ -120,6 +120,7 @@ def main(argv=None) -> int:
             and stamp.read_text(encoding="utf-8").strip() == digest)
     if not kept and args.cache.exists():
         shutil.rmtree(args.cache)
+    args.cache.mkdir(parents=True, exist_ok=True)
     cache = get_cache(args.cache)
     stamp.write_text(digest + "\n", encoding="utf-8")
     listed = toc_notebooks()
