@@ -62,10 +62,11 @@ def _imports(text, name, is_package, modules):
     return [(t, n) for t, n in out if t in modules]
 
 
-def _helpers(text):
+def _helpers(text, imported=()):
     """Top-level functions of a numba module that compile what they are given (``jit``,
     ``make_euler_step`` ...): their code (not their docstring or comments) calls numba, or
-    another such function."""
+    another such function, or one of ``imported`` (such functions of other modules that this
+    one imports); the imported ones are this module's helpers too (a re-export)."""
     calls = {}
     for chunk in _TOP_LEVEL.split(text):
         if chunk.startswith("def "):
@@ -78,7 +79,7 @@ def _helpers(text):
             entry[1] = _PROSE.sub("", entry[0])
         return any(w in entry[1] for w in words)
 
-    found, grown = set(), True
+    found, grown = set(imported), True
     while grown:
         grown = False
         for name, entry in calls.items():
@@ -110,7 +111,16 @@ def compiled_modules(root=None) -> list:
                for n, t in texts.items()}
     numba_modules = {n for n, t in texts.items() if "numba" in t and any(
         _NUMBA_IMPORT.match(line.lstrip()) for line in t.splitlines() if "numba" in line)}
-    helpers = {n: _helpers(texts[n]) for n in numba_modules}
+    helpers = {n: set() for n in numba_modules}
+    grown = True
+    while grown:  # helpers imported from another numba module (compile_cache.jit ...) count
+        grown = False
+        for n in numba_modules:
+            imported = {i for target, names in imports[n] for i in names
+                        if i in helpers.get(target, ())}
+            found = _helpers(texts[n], imported)
+            if found != helpers[n]:
+                helpers[n], grown = found, True
     compiled = set(numba_modules)
     grown = True
     while grown:  # a module using a helper of a compiled module (through an import)

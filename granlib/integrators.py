@@ -28,6 +28,8 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from .compile_cache import jit  # numba.njit(cache=True), its cache keyed alike in every process
+
 __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "SimulationResult",
            "PiecewiseSolution", "event", "jit", "STATUS_MESSAGES", "REST_MESSAGES",
            "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
@@ -43,11 +45,6 @@ RK4_TABLEAU = (
     np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]),
     np.array([0.0, 0.5, 0.5, 1.0]),
 )
-
-
-def jit(func):
-    """Compile ``func`` with numba in nopython mode, cached on disk."""
-    return numba.njit(cache=True)(func)
 
 
 def _named(func, rhs, kind):

@@ -157,3 +157,44 @@ def test_the_scan_is_recursive_over_subpackages(copy):
     key = granlib.numba_cache_key(copy)
     (copy / "models" / "table.py").write_text("SCALE = 3.0\n")
     assert granlib.numba_cache_key(copy) != key
+
+
+# One process runs every model and method (and the paper-method tableau run of
+# granlib.interpretations), then a second does the same with granlib's modules compiled from
+# source (sys.pycache_prefix an empty folder: the first run after a clone) and another hash
+# seed: every compiled function of the second must come from the disk cache.  numba keys a
+# cached closure on the pickle of its cells, which differed between the two (granlib's
+# compile_cache keys them on a fingerprint instead).
+_RUN_ALL = textwrap.dedent("""
+    import gc, json, sys
+    import numba, numpy, scipy.integrate, scipy.optimize  # their own .pyc in both runs
+    if sys.argv[1] != "-":
+        sys.pycache_prefix = sys.argv[1]  # granlib compiled from source
+    from numba.core.dispatcher import Dispatcher
+    from granlib.cases import run_case
+    from granlib.interpretations import double_stopping_time_with
+
+    for kind, method in (("single", "events"), ("single", "euler"),
+                         ("double", "events"), ("double", "heun"), ("double", "rk4")):
+        run_case(kind, {"t_max": 0.05}, method=method, until_rest=method == "events")
+    for n in (2, 3):
+        for method in ("events", "rk4"):
+            run_case("chain", {"n": n, "t_max": 0.05}, method=method)
+    double_stopping_time_with("Euler (order 1)", -5.0, step=1e-3)
+    misses = {d.py_func.__qualname__: sum(d.stats.cache_misses.values())
+              for d in gc.get_objects() if isinstance(d, Dispatcher)}
+    print(json.dumps({name: k for name, k in misses.items() if k}))
+""")
+
+
+def test_a_process_that_compiles_granlib_from_source_loads_every_kernel_from_the_cache(
+        tmp_path):
+    def misses(prefix, seed):
+        done = subprocess.run([sys.executable, "-c", _RUN_ALL, prefix], capture_output=True,
+                              text=True, timeout=600, check=False,
+                              env={**__import__("os").environ, "PYTHONHASHSEED": seed})
+        assert done.returncode == 0, done.stderr[-3000:]
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    misses("-", "1")  # fills the cache where it was cold
+    assert misses(str(tmp_path / "pycache"), "2") == {}
