@@ -201,8 +201,32 @@ def _first_bad(name):
     return p.name, _bad_values(p)[0]
 
 
+@pytest.fixture(scope="module")
+def kernel():
+    """One kernel for every chapter's validation cells (starting one and importing the
+    chapters' modules is most of the cost): each test starts from a fresh IPython session in
+    it, an empty namespace and input history, as a new kernel would have."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    client = nbclient.NotebookClient(nbformat.v4.new_notebook(), kernel_name="python3",
+                                     timeout=600,
+                                     resources={"metadata": {"path": str(NOTEBOOKS)}})
+    with client.setup_kernel():
+        yield client
+
+
+def _fresh_session(client):
+    """A new IPython session in the shared kernel: no names, an input history of its own."""
+    import nbformat
+
+    client.execute_cell(nbformat.v4.new_code_cell("get_ipython().reset(new_session=True)"), 0)
+    check = nbformat.v4.new_code_cell(  # no earlier chapter's cell in the history
+        "assert all(not s or s.startswith('assert all(') for s in In), In")
+    client.execute_cell(check, 0)  # raises CellExecutionError if the last chapter is seen
+
+
 @pytest.mark.parametrize("name", cp.CHAPTER_NAMES)
-def test_validation_cell_runs_and_refuses(name):
+def test_validation_cell_runs_and_refuses(kernel, name):
     """The notebook's cells up to its validation cell run with the defaults; with a bad value
     or an unknown name injected after the parameters cell (as papermill does) the validation
     cell raises a ParameterError naming it."""
@@ -214,22 +238,22 @@ def test_validation_cell_runs_and_refuses(name):
     prefix = nb.cells[:index + 2]
     injected = nbformat.v4.new_code_cell(f"{bad_name} = {bad_value!r}")
     nb.cells = [*prefix, nb.cells[index], injected, nb.cells[index + 1]]
-    client = nbclient.NotebookClient(nb, kernel_name="python3", timeout=600,
-                                     resources={"metadata": {"path": str(NOTEBOOKS)}})
-    with client.setup_kernel():
-        for i, cell in enumerate(nb.cells[:len(prefix)]):
-            if cell.cell_type == "code":
-                client.execute_cell(cell, i)  # raises CellExecutionError on an error
-        client.execute_cell(nb.cells[len(prefix)], len(prefix))
-        client.execute_cell(injected, len(prefix) + 1)
-        with pytest.raises(nbclient.exceptions.CellExecutionError) as info:
-            client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
-        # papermill only warns about a name the chapter does not take: the cell refuses it
-        unknown = nbformat.v4.new_code_cell("# Parameters\nmass = 3.0\n")
-        client.execute_cell(nb.cells[len(prefix)], len(prefix))
-        client.execute_cell(unknown, len(prefix) + 1)
-        with pytest.raises(nbclient.exceptions.CellExecutionError) as unknown_info:
-            client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
+    client = kernel
+    client.nb = nb
+    _fresh_session(client)
+    for i, cell in enumerate(nb.cells[:len(prefix)]):
+        if cell.cell_type == "code":
+            client.execute_cell(cell, i)  # raises CellExecutionError on an error
+    client.execute_cell(nb.cells[len(prefix)], len(prefix))
+    client.execute_cell(injected, len(prefix) + 1)
+    with pytest.raises(nbclient.exceptions.CellExecutionError) as info:
+        client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
+    # papermill only warns about a name the chapter does not take: the cell refuses it
+    unknown = nbformat.v4.new_code_cell("# Parameters\nmass = 3.0\n")
+    client.execute_cell(nb.cells[len(prefix)], len(prefix))
+    client.execute_cell(unknown, len(prefix) + 1)
+    with pytest.raises(nbclient.exceptions.CellExecutionError) as unknown_info:
+        client.execute_cell(nb.cells[-1], len(nb.cells) - 1)
     assert info.value.ename == "ParameterError", info.value
     assert re.search(rf"\b{bad_name}\b", info.value.evalue), info.value.evalue
     assert unknown_info.value.ename == "ParameterError", unknown_info.value
