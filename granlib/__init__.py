@@ -101,14 +101,7 @@ def compiled_modules(root=None) -> list:
     cannot change compiled machine code, so it keeps the compiled cache
     (:func:`numba_cache_key`).
     """
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parent if root is None else Path(root)
-    files = {_module_name(p, root): p for p in sorted(root.rglob("*.py"))
-             if "__pycache__" not in p.parts and ".ipynb_checkpoints" not in p.parts}
-    texts = {n: p.read_text(encoding="utf-8", errors="replace") for n, p in files.items()}
-    imports = {n: _imports(t, n, files[n].name == "__init__.py", files)
-               for n, t in texts.items()}
+    root, files, texts, imports = _sources(root)
     numba_modules = {n for n, t in texts.items() if "numba" in t and any(
         _NUMBA_IMPORT.match(line.lstrip()) for line in t.splitlines() if "numba" in line)}
     helpers = {n: set() for n in numba_modules}
@@ -129,13 +122,50 @@ def compiled_modules(root=None) -> list:
             if any(set(names) & helpers.get(target, set()) for target, names in imports[name]):
                 compiled.add(name)
                 grown = True
-    todo = list(compiled)
-    while todo:  # what compiled code imports, transitively
-        for target, _ in imports[todo.pop()]:
-            if target not in compiled:
-                compiled.add(target)
-                todo.append(target)
+    compiled = _closure(compiled, imports)  # and what compiled code imports, transitively
     return sorted(files[n].relative_to(root).as_posix() for n in compiled)
+
+
+def _sources(root=None):
+    """``(root, files, texts, imports)`` of the package in ``root`` (this one by default):
+    module name -> path, -> source, -> :func:`_imports`, at every depth of subpackages."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent if root is None else Path(root)
+    files = {_module_name(p, root): p for p in sorted(root.rglob("*.py"))
+             if "__pycache__" not in p.parts and ".ipynb_checkpoints" not in p.parts}
+    texts = {n: p.read_text(encoding="utf-8", errors="replace") for n, p in files.items()}
+    imports = {n: _imports(t, n, files[n].name == "__init__.py", files)
+               for n, t in texts.items()}
+    return root, files, texts, imports
+
+
+def _closure(names, imports) -> set:
+    """``names`` and every granlib module they import (at any depth of their code),
+    transitively."""
+    reached, todo = set(names), list(names)
+    while todo:
+        for target, _ in imports[todo.pop()]:
+            if target not in reached:
+                reached.add(target)
+                todo.append(target)
+    return reached
+
+
+def reached_modules(roots, root=None) -> list:
+    """The source files (relative to the package folder ``root``) of the modules ``roots``
+    (dotted names inside the package, e.g. ``"single"`` or ``"models.chain"``) and of every
+    granlib module they import, transitively, subpackages included; the package's own
+    ``__init__.py`` is left out (it holds no numerics)."""
+    root, files, _, imports = _sources(root)
+    reached = _closure([f"granlib.{r}" for r in roots], imports)
+    while True:  # importing granlib.a.b runs granlib/a/__init__.py (and what it imports)
+        parents = {n.rsplit(".", 1)[0] for n in reached if "." in n} & set(files) - {"granlib"}
+        if parents <= reached:
+            break
+        reached = _closure(reached | parents, imports)
+    reached -= {"granlib"}
+    return sorted(files[n].relative_to(root).as_posix() for n in reached)
 
 
 def numba_cache_key(root=None) -> str:

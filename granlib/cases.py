@@ -130,31 +130,11 @@ def summary_keys(kind: str, method: str, until_rest: bool) -> tuple:
     return keys
 
 
-#: The modules whose code decides a case's result (see :func:`model_version`).
-_MODEL_MODULES = ("_generated", "forces", "kernels", "integrators", "single", "double",
-                  "params", "cases")
-#: ... and the chain's (granlib.chain), with every granlib module these import: found from
-#: their source (:func:`_imported_modules`), so that a module the engine gains counts at once.
-_CHAIN_MODULES = ("chain", "events", "_generated_chain")
+#: The modules whose code decides a case's result (see :func:`model_version`): these and every
+#: granlib module they import, found from their source (:func:`granlib.reached_modules`), so
+#: that a module the engine gains, in any subpackage, counts at once.
+_MODEL_ROOTS = ("single", "double", "chain", "cases")
 _MODEL_VERSION = []
-
-
-def _imported_modules(folder, roots):
-    """``roots`` and every module of the package in ``folder`` they import (``from . import
-    x``, ``from .x import y``, at any depth of the code), transitively, in a fixed order."""
-    import ast
-
-    seen, todo = [], list(roots)
-    while todo:
-        name = todo.pop(0)
-        if name in seen or not (folder / f"{name}.py").is_file():
-            continue
-        seen.append(name)
-        for node in ast.walk(ast.parse((folder / f"{name}.py").read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and node.level == 1:
-                todo += [a.name for a in node.names] if node.module is None \
-                    else [node.module.split(".")[0]]
-    return seen
 
 
 def model_version() -> str:
@@ -167,13 +147,12 @@ def model_version() -> str:
         import hashlib
         from pathlib import Path
 
-        from . import __version__
+        from . import __version__, reached_modules
 
         digest = hashlib.sha256()
         folder = Path(__file__).resolve().parent
-        chain = [m for m in _imported_modules(folder, _CHAIN_MODULES) if m not in _MODEL_MODULES]
-        for name in (*_MODEL_MODULES, *chain):
-            digest.update(name.encode() + b"\0" + (folder / f"{name}.py").read_bytes())
+        for relative in reached_modules(_MODEL_ROOTS, folder):
+            digest.update(relative.encode() + b"\0" + (folder / relative).read_bytes())
         _MODEL_VERSION.append(f"{__version__}+{digest.hexdigest()[:12]}")
     return _MODEL_VERSION[0]
 

@@ -198,3 +198,22 @@ def test_a_process_that_compiles_granlib_from_source_loads_every_kernel_from_the
 
     misses("-", "1")  # fills the cache where it was cold
     assert misses(str(tmp_path / "pycache"), "2") == {}
+
+
+def test_the_model_version_follows_imports_into_subpackages(copy):
+    # model_version (which decides whether --resume may reuse a row) hashes what
+    # granlib.reached_modules finds: relative imports of any level, in any subpackage, also
+    # inside functions
+    (copy / "models").mkdir()
+    (copy / "models" / "__init__.py").write_text("")
+    (copy / "models" / "law.py").write_text("from ..forces import static_force\n")
+    (copy / "models" / "deep.py").write_text("SCALE = 1.0\n")
+    (copy / "models" / "chainlike.py").write_text(
+        "def run():\n    from .deep import SCALE\n    return SCALE\n")
+    single = (copy / "single.py").read_text()
+    (copy / "single.py").write_text(single + "\n\ndef _extra():\n    from .models import law\n"
+                                    "    from .models.chainlike import run\n")
+    reached = granlib.reached_modules(("single",), copy)
+    assert {"models/law.py", "models/chainlike.py", "models/deep.py", "forces.py"} <= set(reached)
+    assert "__init__.py" not in reached and "cli.py" not in reached
+    assert "models/__init__.py" in reached  # ``from .models import law`` runs it
