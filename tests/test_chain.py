@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granlib import reference
@@ -30,9 +30,6 @@ from granlib.chain import (
 )
 from granlib.double import simulate_double
 from granlib.params import ParameterError
-
-FAST = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow],
-            phases=[Phase.explicit, Phase.generate], print_blob=False)
 
 
 @pytest.mark.parametrize("method", ["rk4", "heun"])
@@ -78,7 +75,7 @@ chains = st.integers(3, 4).flatmap(lambda n: st.tuples(
     st.lists(st.floats(-6.0, 0.0), min_size=n, max_size=n)))
 
 
-@settings(max_examples=30, **FAST)
+@settings(max_examples=30)
 @given(case=chains)
 def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
     m, L, q0, dq0 = case

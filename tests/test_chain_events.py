@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granlib import reference
@@ -38,9 +38,6 @@ from granlib.double import simulate_double
 from granlib.events import layout
 from granlib.params import DoublePendulum, ParameterError, SinglePendulum
 from granlib.single import simulate_single
-
-FAST = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow],
-            phases=[Phase.explicit, Phase.generate], print_blob=False)
 
 PAPER_CHAIN = Chain()  # the paper's double pendulum: m = 1, 1 kg, L = 0.3, 0.5 m
 THREE = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
@@ -214,7 +211,7 @@ def _chains(draw):
     return Chain(m=m, L=L), q0, dq0
 
 
-@settings(max_examples=120, **FAST)
+@settings(max_examples=120)
 @given(_chains())
 def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
     chain, q0, dq0 = case

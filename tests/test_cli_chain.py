@@ -20,6 +20,7 @@ import textwrap
 import time
 from pathlib import Path
 
+import procs
 import pytest
 
 from granlib import sweep
@@ -531,27 +532,6 @@ def test_sweeps_of_other_models_are_refused_both_ways(tmp_path, earlier):
 
 # -- signals and an interrupted sweep, on real processes --------------------------------------
 
-def _children(pid):
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                out.append(int(entry.name))
-    return out
-
-
-def _alive(pid):
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
-
-
 def _check_signal_exit(proc, sig, err, took):
     assert proc.returncode == 128 + sig, err
     assert took < 1.0, f"{took:.2f} s from the signal to the exit"
@@ -573,8 +553,7 @@ def test_a_signal_inside_the_compiled_loop_stops_at_once(tmp_path, argv, sig):
     workers = []
     while time.monotonic() < end and not workers:
         time.sleep(0.2)
-        workers = [p for p in _children(proc.pid)
-                   if b"resource_tracker" not in Path(f"/proc/{p}/cmdline").read_bytes()]
+        workers = procs.workers(proc.pid)
     assert workers, "no worker process started"
     time.sleep(1.5)  # the worker imports, then enters the loop (2e7 steps: many seconds)
     assert proc.poll() is None, "the run ended before the signal"
@@ -584,9 +563,9 @@ def test_a_signal_inside_the_compiled_loop_stops_at_once(tmp_path, argv, sig):
     _check_signal_exit(proc, sig, err, time.monotonic() - sent)
     assert os.listdir(tmp_path) == []
     deadline = time.monotonic() + 2.0
-    while time.monotonic() < deadline and any(_alive(p) for p in workers):
+    while time.monotonic() < deadline and any(procs.alive(p) for p in workers):
         time.sleep(0.05)
-    assert not any(_alive(p) for p in workers), "a worker outlived the command"
+    assert not any(procs.alive(p) for p in workers), "a worker outlived the command"
 
 
 def test_a_sweep_interrupted_in_its_final_write_keeps_the_earlier_file_and_resumes(tmp_path):

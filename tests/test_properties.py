@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granlib import _generated as gen
@@ -31,10 +31,6 @@ from granlib.energy import TERMS, audit_double, audit_single
 from granlib.integrators import STATUS_MESSAGES
 from granlib.params import DoublePendulum, ResistanceCoefficients, SinglePendulum
 from granlib.single import pack, simulate_single, tip_state
-
-# no shrinking: a failure is reported as generated (shrinking re-runs simulations for minutes)
-FAST = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow],
-            phases=[Phase.explicit, Phase.generate], print_blob=False)
 
 
 def around(value, spread=0.5):
@@ -92,7 +88,7 @@ def _check_energy(audit):
 
 # -- single pendulum ----------------------------------------------------------------------
 
-@settings(max_examples=300, **FAST)
+@settings(max_examples=300)
 @given(model=single_models, impact=single_impacts, until_rest=st.booleans())
 def test_single_energy_dissipation_and_status(model, impact, until_rest):
     q0, dq0 = impact
@@ -102,7 +98,7 @@ def test_single_energy_dissipation_and_status(model, impact, until_rest):
     _check_energy(audit)                                         # (a), (b)
 
 
-@settings(max_examples=300, **FAST)
+@settings(max_examples=300)
 @given(model=single_models, impact=single_impacts)
 def test_single_euler_converges_to_events(model, impact):
     q0, dq0 = impact
@@ -127,7 +123,7 @@ def test_single_euler_converges_to_events(model, impact):
     assert errors[1] <= 0.75 * errors[0] + 0.05 * 5e-5
 
 
-@settings(max_examples=300, **FAST)
+@settings(max_examples=300)
 @given(model=single_models, impact=single_impacts, every=st.integers(1, 50))
 def test_single_euler_results_do_not_depend_on_recording(model, impact, every):
     q0, dq0 = impact
@@ -137,7 +133,7 @@ def test_single_euler_results_do_not_depend_on_recording(model, impact, every):
     assert a.extras == b.extras and a.steps == b.steps
 
 
-@settings(max_examples=200, **FAST)
+@settings(max_examples=200)
 @given(model=single_models, impact=single_impacts, n=st.integers(50, 5000))
 def test_single_events_extremes_do_not_depend_on_sampling(model, impact, n):
     q0, dq0 = impact
@@ -174,7 +170,7 @@ def _check_frozen_signs(r, velocity):
                 assert (mode * v[c]).min() >= -1e-9 * scale, (ph, c, (mode * v[c]).min())
 
 
-@settings(max_examples=300, **FAST)
+@settings(max_examples=300)
 @given(model=single_models, q0=st.floats(10.0, 85.0), dq0=st.floats(-20.0, -0.05),
        until_rest=st.booleans())
 def test_single_regimes_keep_their_frozen_signs(model, q0, dq0, until_rest):
@@ -197,7 +193,7 @@ def test_single_regimes_keep_their_frozen_signs_where_the_rod_turns_at_the_verti
 
 # -- double pendulum ----------------------------------------------------------------------
 
-@settings(max_examples=200, **FAST)
+@settings(max_examples=200)
 @given(model=double_models, impact=double_impacts)
 def test_double_energy_dissipation_and_status(model, impact):
     assume(_into_bed(model, *impact))
@@ -207,7 +203,7 @@ def test_double_energy_dissipation_and_status(model, impact):
     _check_energy(audit)                                         # (a), (b)
 
 
-@settings(max_examples=25, **FAST)
+@settings(max_examples=25)
 @given(model=double_models, impact=double_impacts)
 def test_double_rk4_converges_to_events(model, impact):
     assume(_into_bed(model, *impact))
@@ -227,7 +223,7 @@ def test_double_rk4_converges_to_events(model, impact):
     # end inside the box, up to one step late either way; the bound above is what shrinks)
 
 
-@settings(max_examples=25, **FAST)
+@settings(max_examples=25)
 @given(model=double_models, impact=double_impacts, every=st.integers(1, 50))
 def test_double_rk4_results_do_not_depend_on_recording(model, impact, every):
     assume(_into_bed(model, *impact))
@@ -237,7 +233,7 @@ def test_double_rk4_results_do_not_depend_on_recording(model, impact, every):
     assert a.extras == b.extras and a.steps == b.steps
 
 
-@settings(max_examples=100, **FAST)
+@settings(max_examples=100)
 @given(model=double_models, impact=double_impacts, until_rest=st.booleans())
 def test_double_regimes_keep_their_frozen_signs(model, impact, until_rest):
     assume(_into_bed(model, *impact))

@@ -17,8 +17,8 @@ import subprocess
 import sys
 import textwrap
 import time
-from pathlib import Path
 
+import procs
 import pytest
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
@@ -33,45 +33,6 @@ LONG = {
     "sweep2": ["sweep", "double", "--method", "rk4", "--step", "2e-8", "--t-max", "1",
                "--dq10", "-5:-3:4", "--csv", "out.csv", "--jobs", "2"],
 }
-
-
-def _children(pid):
-    """Pids whose parent is ``pid`` (from /proc)."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                out.append(int(entry.name))
-    return out
-
-
-def _cmdline(pid):
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes()
-    except OSError:
-        return b""
-
-
-def _alive(pid):
-    """True if ``pid`` runs (a zombie waiting for its reaper counts as dead)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
-
-
-def _wait_gone(pids, timeout):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if not any(_alive(p) for p in pids):
-            return []
-        time.sleep(0.05)
-    return [p for p in pids if _alive(p)]
 
 
 def _start(argv, cwd):
@@ -90,7 +51,7 @@ def test_a_signal_at_a_random_moment_stops_at_once(tmp_path, command, sig, delay
     proc = _start(LONG[command], tmp_path)
     time.sleep(delay)
     assert proc.poll() is None, "the run ended before the signal"
-    workers = _children(proc.pid)
+    workers = procs.children(proc.pid)
     sent = time.monotonic()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=10)
@@ -102,7 +63,7 @@ def test_a_signal_at_a_random_moment_stops_at_once(tmp_path, command, sig, delay
     assert b"Traceback" not in err and b"Segmentation" not in err
     assert not [ln for ln in lines if not ln.startswith("granlib:")], err
     assert os.listdir(tmp_path) == []                  # no CSV, no hidden temporary file
-    assert _wait_gone(workers, 2.0) == []              # no worker left behind
+    assert procs.wait_gone(workers, 2.0) == []              # no worker left behind
 
 
 def test_workers_die_with_a_sigkilled_parent(tmp_path):
@@ -111,12 +72,12 @@ def test_workers_die_with_a_sigkilled_parent(tmp_path):
     workers = []
     while time.monotonic() < end and len(workers) < 2:
         time.sleep(0.2)
-        workers = [p for p in _children(proc.pid) if b"resource_tracker" not in _cmdline(p)]
+        workers = procs.workers(proc.pid)
     assert len(workers) >= 2, "the sweep started no two workers"
     time.sleep(1.0)                                    # inside the compiled loops now
     proc.kill()
     proc.wait(timeout=5)
-    assert _wait_gone(workers, 3.0) == [], "workers outlived their parent"
+    assert procs.wait_gone(workers, 3.0) == [], "workers outlived their parent"
     assert [f for f in os.listdir(tmp_path) if f.endswith(".tmp")] == []
 
 
@@ -164,7 +125,7 @@ def test_a_long_run_computes_on_a_worker(tmp_path, command):
         workers = []
         while time.monotonic() < end and not workers and proc.poll() is None:
             time.sleep(0.1)
-            workers = [p for p in _children(proc.pid) if b"resource_tracker" not in _cmdline(p)]
+            workers = procs.workers(proc.pid)
         assert workers, "a long run started no worker process"
     finally:
         proc.send_signal(signal.SIGINT)
