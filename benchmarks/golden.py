@@ -1,15 +1,20 @@
-"""Golden record of granlib's results, bit for bit (a guard for performance work).
+"""Golden record of granlib's results, bit for bit (a guard for refactoring and performance work).
 
-Every float is printed with ``float.hex``: the stopping time, status, final time and final state
-of the single pendulum (q0 30 deg; dq0 -3, -1.5, -0.1; events with and without until_rest,
-euler h = 2e-5 s), the double pendulum (75, 45 deg; rates (-5, -5), (-3, -3), (-1, -1); events
-with and without until_rest, heun and rk4 at h = 1e-6 s) and the chains of 1 to 4 links
-(events, with and without until_rest), plus a digest of each case's ``--json`` summary (JSON
-floats are written with ``repr``, which round-trips exactly).
+Every float is printed with ``float.hex``.  The cases: the single pendulum (q0 30 deg;
+dq0 -3, -1.5, -0.1; events and euler at h = 2e-5 s), the double pendulum (75, 45 deg; rates
+(-5, -5), (-3, -3), (-1, -1); events, heun and rk4 at h = 1e-6 s) and the chains of 1 to 6
+links (events; euler, heun and rk4 at h = 1e-5 s, one link's fixed step euler only); the
+event-driven runs also with ``until_rest``.  Per
+case: the status, stopping time, final time, number of steps, final state, every smooth phase
+(start, end, regime, signs, what ended it) and a digest of the ``--json`` summary (JSON floats
+are written with ``repr``, which round-trips exactly).  Then the Explore chapter's grids (a
+small single and double grid, through :mod:`granlib.explore`) and one small sweep
+(:func:`granlib.sweep.sweep_rows`, in this process), each as a digest of its JSON.
 
 Run: ``python benchmarks/golden.py --write FILE`` once before a change, then
 ``python benchmarks/golden.py --check FILE`` after it (exit code 1 and the differing lines
-when a bit changed).  Without an option the record is printed.
+when a bit changed).  Without an option the record is printed.  The record holds on the machine
+that wrote it: compiled floating point differs in the last bits between CPUs.
 """
 
 import argparse
@@ -24,23 +29,49 @@ DOUBLE_RATES = (-5.0, -3.0, -1.0)
 def cases():
     """``(label, kind, inputs, method, until_rest)`` of every recorded case."""
     out = []
-    for dq0 in SINGLE_RATES:
-        inputs = {"q0": 30.0, "dq0": dq0}
-        out.append((f"single dq0={dq0:g} events", "single", inputs, "events", False))
-        out.append((f"single dq0={dq0:g} events until_rest", "single", inputs, "events", True))
-        out.append((f"single dq0={dq0:g} euler h=2e-5", "single", {**inputs, "step": 2e-5},
-                    "euler", False))
-    for dq in DOUBLE_RATES:
-        inputs = {"q10": 75.0, "q20": 45.0, "dq10": dq, "dq20": dq}
-        out.append((f"double dq={dq:g} events", "double", inputs, "events", False))
-        out.append((f"double dq={dq:g} events until_rest", "double", inputs, "events", True))
-        for method in ("heun", "rk4"):
-            out.append((f"double dq={dq:g} {method} h=1e-6", "double", {**inputs, "step": 1e-6},
-                        method, False))
-    for n in range(1, 5):
-        out.append((f"chain n={n} events", "chain", {"n": n}, "events", False))
-        out.append((f"chain n={n} events until_rest", "chain", {"n": n}, "events", True))
+    for until_rest in (False, True):
+        rest = " until_rest" if until_rest else ""
+        for dq0 in SINGLE_RATES:
+            inputs = {"q0": 30.0, "dq0": dq0}
+            out.append((f"single dq0={dq0:g} events{rest}", "single", inputs, "events",
+                        until_rest))
+            if not until_rest:  # (until_rest is the event-driven method's)
+                out.append((f"single dq0={dq0:g} euler h=2e-5", "single",
+                            {**inputs, "step": 2e-5}, "euler", False))
+        for dq in DOUBLE_RATES:
+            inputs = {"q10": 75.0, "q20": 45.0, "dq10": dq, "dq20": dq}
+            out.append((f"double dq={dq:g} events{rest}", "double", inputs, "events",
+                        until_rest))
+            for method in () if until_rest else ("heun", "rk4"):
+                out.append((f"double dq={dq:g} {method} h=1e-6", "double",
+                            {**inputs, "step": 1e-6}, method, False))
+        for n in range(1, 7):
+            out.append((f"chain n={n} events{rest}", "chain", {"n": n}, "events", until_rest))
+            fixed = () if until_rest else ("euler",) if n == 1 else ("euler", "heun", "rk4")
+            for method in fixed:
+                out.append((f"chain n={n} {method} h=1e-5", "chain",
+                            {"n": n, "step": 1e-5}, method, False))
     return out
+
+
+def _digest(value):
+    return hashlib.sha256(json.dumps(value, sort_keys=True, default=_plain).encode()
+                          ).hexdigest()[:16]
+
+
+def _plain(value):
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        return [_plain(v) if isinstance(v, np.ndarray) else v for v in value.tolist()]
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON: {type(value).__name__}")
+
+
+def _phases(result):
+    return " ".join(f"({_hex(p.start)} {_hex(p.end)} {p.regime} {p.sgn_x} {p.sgn_z} "
+                    f"{p.end_reason})" for p in getattr(result, "phases", None) or ())
 
 
 def _hex(x):
@@ -48,17 +79,24 @@ def _hex(x):
 
 
 def record():
-    """The record's lines, one per case."""
+    """The record's lines, one per case, then the grids and the sweep."""
+    from granlib import explore
     from granlib.cases import run_case
+    from granlib.sweep import sweep_rows
 
     lines = []
     for label, kind, inputs, method, until_rest in cases():
         result, summary = run_case(kind, dict(inputs), method=method, until_rest=until_rest)
-        digest = hashlib.sha256(json.dumps(summary, sort_keys=True).encode()).hexdigest()[:16]
         final = " ".join(_hex(v) for v in result.y[:, -1])
         lines.append(f"{label}: status {result.status} t_stop {_hex(result.stopping_time)} "
                      f"t_end {_hex(result.t[-1])} steps {int(result.steps)} y_end [{final}] "
-                     f"summary {digest}")
+                     f"phases [{_phases(result)}] summary {_digest(summary)}")
+    single = explore.single_grid([20.0, 30.0, 60.0], [-4.0, -2.0, -0.5], jobs=1)
+    lines.append(f"explore single grid 3x3: {_digest(single)}")
+    double = explore.double_grid([-5.0, -2.0], [-5.0, -1.0], samples=24, jobs=1)
+    lines.append(f"explore double grid 2x2: {_digest(double)}")
+    rows = sweep_rows("double", {"dq10": "-5:-1:3", "dq20": "-4,-2"}, jobs=1)
+    lines.append(f"sweep double 3x2 events: {_digest(rows)}")
     return lines
 
 
