@@ -25,10 +25,8 @@ here: the runs are :func:`granlib.chain.simulate_chain`'s, the energies
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -45,6 +43,7 @@ from .params import (
     check_number,
     check_positive,
 )
+from .workers import map_in_order
 
 __all__ = ["FAMILIES", "NOTEBOOK_PARAMETERS", "MAX_TIP_SPEED", "impact_shape", "study_chain",
            "joint_positions", "rigid_impact_rates", "force_along", "run_case", "run_cases",
@@ -222,11 +221,10 @@ def run_cases(cases, jobs: int = 2) -> list:
     if jobs == 1 or len(cases) < 2:
         return [run_case(c) for c in cases]
     _warm_up()
-    # fork: the workers inherit the parent's compiled kernels; the costly cases (the longer
-    # chains held until t_max) go first so that the two workers finish together
+    # forked workers (granlib.workers) inherit the parent's compiled kernels; the costly cases
+    # (the longer chains held until t_max) go first so that the two workers finish together
     order = sorted(range(len(cases)), key=lambda i: (-cases[i]["n"], cases[i]["family"]))
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork")) as pool:
-        done = list(pool.map(run_case, [cases[i] for i in order], chunksize=1))
+    done = map_in_order(run_case, [cases[i] for i in order], jobs)
     out = [None] * len(cases)
     for i, summary in zip(order, done, strict=True):
         out[i] = summary

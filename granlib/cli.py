@@ -8,7 +8,7 @@ input ends with exit code 2 and one line on stderr naming the parameter and its 
 Signals.  A compiled loop cannot be interrupted from inside: a signal is handled when the
 compiled call returns.  So a run that can last (``reproduce``, ``sweep``, ``uq``, a fixed-step
 run of many steps, an until-rest run with a long ``--t-max``) runs on a worker process
-(:class:`granlib.sweep.WorkerPool`) that the signal handler kills at once, even ``sweep --jobs
+(:class:`granlib.workers.WorkerPool`) that the signal handler kills at once, even ``sweep --jobs
 1``.  A ``single``, ``double`` or ``chain`` run predicted (``predicted_seconds``) to
 compute for at most ``IN_PROCESS_SECONDS`` runs in this process: every ``--method
 events`` run (an until-rest one up to five times the default ``--t-max``) and the single
@@ -35,10 +35,11 @@ _SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 
 def _on_signal(signum, _frame):
     """Kill the workers, remove a temporary file, say so in one line, exit 128 + signum."""
-    sweep = sys.modules.get("granlib.sweep")  # not imported yet: no worker, no file
+    sweep = sys.modules.get("granlib.sweep")  # not imported yet: no file
+    workers = sys.modules.get("granlib.workers")  # not imported yet: no worker
     written = []
     try:
-        getattr(sweep, "kill_workers", lambda: None)()
+        getattr(workers, "kill_workers", lambda: None)()
         written = getattr(sweep, "written_files", list)()  # before the temporary files go
         getattr(sweep, "remove_temp_files", lambda: None)()
     finally:
@@ -634,7 +635,7 @@ class _Failure(Exception):
 
 def _in_worker(func, arg):
     """``func(arg)`` computed on a worker process that a signal can kill at once."""
-    from .sweep import WorkerPool
+    from .workers import WorkerPool
 
     with WorkerPool(1) as pool:
         for _, ok, value in pool.imap(func, [arg]):

@@ -56,6 +56,7 @@ from .integrators import (
     SURFACE_TOL,
     CountedRHS,
     Phase,
+    guarded_solve_compiled,
     guarded_solve_ivp,
     jit,
     missed_crossing,
@@ -488,20 +489,12 @@ def fill_regime_events(out, n, y, r, tip_rate, depths, args):
 
 def _compiled_solve(model, t_span, y, p, modes, threshold, budget):
     """One regime by the compiled DOP853: ``(sol, labels, failure, nfev)``."""
-    from .dopri import solve
-
     rhs, events_fn = model.compiled
     labels, directions, terminal = compiled_events_layout(model.n, modes)
     args = regime_args(p, modes, threshold, model.length)
-    with np.errstate(all="ignore"):
-        sol = solve(rhs, t_span, y, args, events_fn, directions, terminal, rtol=RTOL,
-                    atol=ATOL, max_nfev=max(budget, 1))
-    failure = None
-    if sol.status == -2:
-        failure = 4
-    elif sol.status < 0 or not np.all(np.isfinite(sol.y)):
-        failure = 6
-    return sol, labels, failure, sol.nfev
+    sol, failure, nfev = guarded_solve_compiled(rhs, t_span, y, args, events_fn, directions,
+                                                terminal, RTOL, ATOL, budget)
+    return sol, labels, failure, nfev
 
 
 def _first_inside(n, sol, labels, threshold, t0, y0, t_end):

@@ -30,9 +30,7 @@ from __future__ import annotations
 import base64
 import gzip
 import json
-import multiprocessing as mp
 import os
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import sympy as sp
@@ -47,6 +45,7 @@ from .integrators import JOINT_IN_BED
 from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
 from .single import simulate_single
 from .single import validate_impact as validate_single_impact
+from .workers import map_in_order
 
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
            "pack_curves", "unpack_curves",
@@ -164,17 +163,10 @@ def axis_values(start: float, stop: float, count: int) -> np.ndarray:
     return np.array([float(f"{v:.12g}") for v in np.linspace(start, stop, count)])
 
 
-def _pool(jobs: int):
-    # fork: the workers inherit the compiled kernels of the parent (no numba reload per worker)
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("fork"))
-
-
 def _map(function, cases, jobs):
+    # forked workers (granlib.workers): they inherit the compiled kernels of the parent
     jobs = check_count("jobs", jobs, 1, max(1, os.cpu_count() or 1))
-    if jobs == 1 or len(cases) < 2:
-        return [function(c) for c in cases]
-    with _pool(jobs) as pool:
-        return list(pool.map(function, cases, chunksize=max(1, len(cases) // (8 * jobs))))
+    return map_in_order(function, cases, jobs, chunk=max(1, len(cases) // (8 * jobs)))
 
 
 def _stop_code(result) -> int:

@@ -33,7 +33,7 @@ from .compile_cache import jit  # numba.njit(cache=True), its cache keyed alike 
 __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "SimulationResult",
            "PiecewiseSolution", "event", "jit", "STATUS_MESSAGES", "REST_MESSAGES",
            "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
-           "guarded_solve_ivp",
+           "guarded_solve_ivp", "guarded_solve_compiled",
            "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",
            "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL",
            "put_column"]
@@ -255,6 +255,26 @@ def guarded_solve_ivp(fun, t_span, y0, events, args, **options):
     if sol.status == -1 or not np.all(np.isfinite(sol.y)):
         return _FailedSolve(t_span[0], y0, len(events)), 6
     return sol, None
+
+
+def guarded_solve_compiled(rhs, t_span, y0, args, events, directions, terminal, rtol, atol,
+                           budget):
+    """The compiled DOP853 (:func:`granlib.dopri.solve`) under :func:`guarded_solve_ivp`'s
+    contract: ``(sol, status, nfev)``, ``status`` None on success, 4 when the ``budget`` of
+    right-hand-side evaluations ran out, 6 when the solver failed or the solution is not finite
+    (``sol`` then a stand-in holding only the initial state); ``nfev`` the evaluations used.
+    One smooth piece of the single pendulum's phases and of the regimes of
+    :mod:`granlib.events` alike."""
+    from .dopri import solve
+
+    with np.errstate(all="ignore"):
+        sol = solve(rhs, t_span, y0, args, events, directions, terminal, rtol=rtol, atol=atol,
+                    max_nfev=max(budget, 1))
+    if sol.status == -2:
+        return _FailedSolve(t_span[0], y0, len(directions)), 4, sol.nfev
+    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
+        return _FailedSolve(t_span[0], y0, len(directions)), 6, sol.nfev
+    return sol, None, sol.nfev
 
 
 def trimmed(sol, t_end, y_end):

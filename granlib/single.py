@@ -318,20 +318,15 @@ def _phase_events_c(t, y, args, out):
 def _compiled_phase(y0, t0, t_max, p, sgn_x, sgn_z, s_rate, s_angle, fun):
     """One phase by the compiled DOP853: ``(sol, failure, args)``, the evaluations counted on
     ``fun``'s budget (failure 4 when it is used up, 6 when the solver fails)."""
-    from .dopri import solve
-    from .integrators import _FailedSolve
+    from .integrators import guarded_solve_compiled
 
     args = np.concatenate([p, [sgn_x, sgn_z, SURFACE_TOL * p[_L]]])
-    with np.errstate(all="ignore"):
-        sol = solve(_phase_rhs_c, (t0, t_max), y0, args, _phase_events_c,
-                    np.array([-s_rate, -s_angle, -1.0, 0.0]), np.array([1, 1, 1, 0]),
-                    rtol=RTOL, atol=ATOL, max_nfev=max(fun.budget - fun.calls, 1))
-    fun.calls += sol.nfev
-    if sol.status == -2:
-        return _FailedSolve(t0, y0, 4), 4, args
-    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
-        return _FailedSolve(t0, y0, 4), 6, args
-    return sol, None, args
+    sol, failure, nfev = guarded_solve_compiled(
+        _phase_rhs_c, (t0, t_max), y0, args, _phase_events_c,
+        np.array([-s_rate, -s_angle, -1.0, 0.0]), np.array([1, 1, 1, 0]), RTOL, ATOL,
+        fun.budget - fun.calls)
+    fun.calls += nfev
+    return sol, failure, args
 
 
 def _on_boundary(y, reason):

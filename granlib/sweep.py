@@ -24,12 +24,11 @@ some case (``dq10``, ``dq20`` pairs that move the tip out of the bed) becomes a 
 case whose computation raises (a defect of granlib) becomes a row with ``status`` =
 :data:`FAILED` and the exception in ``message``; the other rows are kept.
 
-Processes.  The cases run on worker processes started with the ``spawn`` method: a worker
-ignores SIGINT from its first instruction (the parent decides), dies with its parent
-(``PR_SET_PDEATHSIG`` on Linux, and it polls its parent between cases elsewhere) and can be
-killed at once, even inside a compiled loop, which a thread in the same process cannot be.
-:func:`kill_workers` and :func:`remove_temp_files` are what the command line's signal handler
-calls.
+Processes.  The cases run on the spawned worker processes of :class:`granlib.workers.WorkerPool`
+(re-exported here): a worker ignores SIGINT from its first instruction (the parent decides),
+dies with its parent and can be killed at once, even inside a compiled loop, which a thread in
+the same process cannot be.  :func:`kill_workers` and :func:`remove_temp_files` are what the
+command line's signal handler calls.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask
@@ -45,21 +44,14 @@ it is not refused).  A resumed file is byte-identical to a fresh run of the same
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import itertools
 import json
 import math
-import multiprocessing as mp
 import os
-import signal
 import stat
 import sys
-import threading
-import time
-import types
-from multiprocessing.connection import wait as _wait_for
 from pathlib import Path
 
 from .cases import (
@@ -80,10 +72,12 @@ from .cases import (
 )
 from .params import ParameterError, check_count, check_flag, check_number
 
+# the pool's names as this module always exported them (granlib.workers documents them)
+from .workers import WorkerDied, WorkerPool, kill_workers, signals_held  # noqa: F401
+
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
-           "INVALID", "FAILED", "estimate_seconds", "WorkerPool", "kill_workers",
-           "remove_temp_files", "PROGRESS_MODES", "write_cases", "row_digest", "resume_note",
-           "written_files"]
+           "INVALID", "FAILED", "estimate_seconds", "remove_temp_files", "PROGRESS_MODES",
+           "write_cases", "row_digest", "resume_note", "written_files"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -694,7 +688,6 @@ _TEMP_FILES: set = set()
 WRITTEN: list = []
 #: Temporary file -> the file it is being renamed to.
 _RENAMING: dict = {}
-_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
 def remove_temp_files() -> None:
@@ -789,275 +782,6 @@ def format_duration(seconds: float) -> str:
         if seconds >= size:
             return f"{seconds / size:.1f} {unit}"
     return f"{seconds:.0f} s"
-
-
-# -- worker processes -------------------------------------------------------------------------
-
-#: Pids of the live worker processes (killed by the signal handler of the command line).
-_WORKERS: set = set()
-
-
-def kill_workers() -> None:
-    """SIGKILL every live worker process (safe to call from a signal handler)."""
-    for pid in list(_WORKERS):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except OSError:
-            pass
-
-
-class WorkerDied(RuntimeError):
-    """A worker process ended without sending its results."""
-
-
-def _die_with_parent(parent: int) -> None:
-    """End this process when ``parent`` ends, even inside a compiled loop."""
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent:  # the parent ended before the line above
-        os._exit(1)
-
-    def watch():  # elsewhere (and as a second guard): poll between cases
-        while True:
-            time.sleep(0.5)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-_SIGNALS = {signal.SIGINT, signal.SIGTERM}
-
-
-def _block_signals():
-    """Block SIGINT and SIGTERM in this thread; returns what :func:`_unblock_signals` needs."""
-    if not hasattr(signal, "pthread_sigmask"):
-        return None
-    return signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-
-
-def _unblock_signals(previous) -> None:
-    if previous is not None:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-class signals_held:
-    """SIGINT and SIGTERM blocked in this thread for the ``with`` block, and so in every
-    thread started inside it (a thread inherits its creator's mask).
-
-    Start helper threads (tqdm's monitor, Dask's event loop, a probe) inside it: the kernel
-    then delivers a signal for the process only to the main thread, so that blocking them
-    there, or ignoring SIGINT while a worker starts (:class:`_workers_ignore_sigint`),
-    holds for the whole process; a signal is handled at the end of the block.
-    """
-
-    def __enter__(self):
-        self._held = _block_signals()
-        return self
-
-    def __exit__(self, *exc):
-        _unblock_signals(self._held)
-
-
-class _workers_ignore_sigint:
-    """Start processes with SIGINT ignored from their first instruction.
-
-    A spawned worker is a new interpreter: it imports site, numpy and numba for a second or
-    more before :func:`_worker_main` can ignore SIGINT, and a Ctrl-C to the process group in
-    that time printed its KeyboardInterrupt traceback (7 of 170 trials).  A disposition of
-    SIG_IGN is the one thing that survives ``exec``, and Python then installs no
-    KeyboardInterrupt handler; so the parent ignores SIGINT while it starts the process.
-
-    Used with SIGINT blocked (:func:`_block_signals`) and the helper threads blocking it too
-    (:class:`signals_held`), so that a Ctrl-C in this window is not lost: on Linux a blocked
-    signal stays pending even while ignored, and is delivered to the restored handler when
-    unblocked.  Setting SIG_IGN discards a signal already pending, so a pending one is left
-    for the handler and the process started without the shield (it is killed with the
-    others); only a signal arriving between that check and the next instruction would be
-    lost.  Outside the main thread (no handler can be set) nothing changes.
-    """
-
-    def __enter__(self):
-        self.saved = None
-        if threading.current_thread() is not threading.main_thread() \
-                or not hasattr(signal, "sigpending") \
-                or signal.SIGINT in signal.sigpending():
-            return self
-        self.saved = signal.getsignal(signal.SIGINT)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        try:
-            from multiprocessing import resource_tracker
-        except ImportError:  # not POSIX: no tracker
-            return self
-        # Every spawned process needs multiprocessing's resource tracker, and the first start
-        # spawns it: here, so that it too ignores SIGINT from its start.  Starting it,
-        # ensure_running *unblocks* SIGINT and SIGTERM in this thread (SIG_UNBLOCK, not a
-        # restore), which in the middle of Process.start left a Ctrl-C ignored for good (1
-        # run of 80 ran to its end); they are blocked again at once.
-        try:
-            resource_tracker.ensure_running()
-        finally:
-            _block_signals()
-        return self
-
-    def __exit__(self, *exc):
-        if self.saved is not None:
-            signal.signal(signal.SIGINT, self.saved)
-
-
-def _worker_main(conn, parent: int) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    if hasattr(signal, "pthread_sigmask"):  # started with them blocked (WorkerPool._start)
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
-    _die_with_parent(parent)
-    while True:
-        try:
-            task = conn.recv()
-        except (EOFError, OSError):  # the parent is gone
-            os._exit(0)
-        if task is None:
-            return
-        func, items = task
-        out = []
-        for index, arg in items:
-            try:
-                out.append((index, True, func(arg)))
-            except Exception as exc:
-                out.append((index, False, (type(exc).__name__, str(exc))))
-        conn.send(out)
-
-
-@contextlib.contextmanager
-def _main_module_hidden():
-    """While a worker is spawned, ``__main__`` is an empty module.
-
-    multiprocessing's spawn runs the parent's main script again in the child (as
-    ``__mp_main__``) so that the child can unpickle the script's own functions.  A worker
-    needs none: its tasks are granlib's functions.  And a script that calls a sweep at its top
-    level without ``if __name__ == "__main__":`` would start the sweep again in every worker,
-    which multiprocessing refuses (its "bootstrapping phase" RuntimeError), every case ending
-    as a dead worker and the script's output printed twice.
-    """
-    saved = sys.modules.get("__main__")
-    sys.modules["__main__"] = types.ModuleType("__main__")
-    try:
-        yield
-    finally:
-        if saved is None:
-            del sys.modules["__main__"]
-        else:
-            sys.modules["__main__"] = saved
-
-
-class WorkerPool:
-    """``n`` spawned worker processes that can be killed at any moment.
-
-    ``imap(func, args)`` yields ``(index, ok, value)`` as results arrive, ``value`` being
-    ``func(arg)`` or, when it raised, ``(exception class name, message)``.
-    """
-
-    def __init__(self, n: int):
-        self._ctx = mp.get_context("spawn")
-        self._workers = []
-        try:
-            for _ in range(n):
-                self._workers.append(self._start())
-        except BaseException:
-            self.kill()
-            raise
-
-    def _start(self):
-        mine, theirs = self._ctx.Pipe()
-        proc = self._ctx.Process(target=_worker_main, args=(theirs, os.getpid()), daemon=True)
-        # A signal between the worker's start and its registration would leave it unkilled,
-        # reading its start-up data from a pipe the exiting parent closes: a traceback on the
-        # shared stderr.  The signals wait until it is registered (the handler kills it then).
-        blocked = _block_signals()
-        try:
-            with _main_module_hidden(), _workers_ignore_sigint():
-                proc.start()
-            _WORKERS.add(proc.pid)
-        finally:
-            _unblock_signals(blocked)
-        theirs.close()
-        return proc, mine
-
-    def imap(self, func, args, chunk: int = 1):
-        """A worker that dies (a crash inside compiled code) is replaced: the cases of its
-        chunk are tried again one by one, and a case that kills a worker on its own yields
-        ``(index, False, ("WorkerDied", message))``; the other cases are not lost."""
-        from collections import deque
-
-        items = list(enumerate(args))
-        pending = deque(items[i:i + chunk] for i in range(0, len(items), chunk))
-        busy = {}
-
-        def feed(slot):
-            proc, conn = self._workers[slot]
-            task = pending.popleft()
-            conn.send((func, task))
-            busy[conn] = (slot, task)
-
-        for slot in range(len(self._workers)):
-            if pending:
-                feed(slot)
-        while busy:
-            for conn in _wait_for(list(busy)):
-                slot, task = busy.pop(conn)
-                try:
-                    results = conn.recv()
-                except (EOFError, OSError):
-                    proc = self._workers[slot][0]
-                    proc.join(1.0)
-                    _WORKERS.discard(proc.pid)
-                    conn.close()
-                    self._workers[slot] = self._start()
-                    if len(task) > 1:  # find the case that killed it
-                        pending.extendleft([item] for item in reversed(task))
-                    else:
-                        yield (task[0][0], False,
-                               ("WorkerDied", f"the worker process died (exit code "
-                                              f"{proc.exitcode}) computing this case"))
-                    results = []
-                yield from results
-                if pending:
-                    feed(slot)
-
-    def close(self) -> None:
-        for _, conn in self._workers:
-            try:
-                conn.send(None)
-            except OSError:
-                pass
-        for proc, conn in self._workers:
-            proc.join(2.0)
-            conn.close()
-        self.kill()
-
-    def kill(self) -> None:
-        for proc, conn in self._workers:
-            if proc.is_alive():
-                proc.kill()
-            proc.join(1.0)
-            _WORKERS.discard(proc.pid)
-            conn.close()
-        self._workers = []
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, kind, value, tb):
-        if kind is None:
-            self.close()
-        else:
-            self.kill()
 
 
 # -- progress ---------------------------------------------------------------------------------
