@@ -16,7 +16,7 @@ the cell contents instead (:func:`fingerprint`: numbers, strings, arrays and tup
 functions and dispatchers by their module, name, bytecode, constants and own cells), the rest
 of the key as numba makes it (signature, target machine, bytecode).  A change of a function that
 a closure calls through a cell changes its bytecode or constants, hence the key; a change of a
-module's source changes the cache folder (:func:`granlib.numba_cache_key`).
+module's source changes the cache folder (``granlib.numba_cache_key``).
 """
 
 from __future__ import annotations
