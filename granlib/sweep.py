@@ -27,8 +27,8 @@ case whose computation raises (a defect of granlib) becomes a row with ``status`
 Processes.  The cases run on the spawned worker processes of :class:`granlib.workers.WorkerPool`
 (re-exported here): a worker ignores SIGINT from its first instruction (the parent decides),
 dies with its parent and can be killed at once, even inside a compiled loop, which a thread in
-the same process cannot be.  :func:`~granlib.workers.kill_workers` and :func:`remove_temp_files` are what the
-command line's signal handler calls.
+the same process cannot be.  :func:`~granlib.workers.kill_workers` and
+:func:`remove_temp_files` are what the command line's signal handler calls.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask
