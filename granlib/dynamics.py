@@ -35,7 +35,7 @@ from numba.extending import register_jitable
 
 from . import _generated_chain as gen_chain
 from . import forces
-from .integrators import jit
+from .compile_cache import jit
 
 __all__ = ["kernels", "Kernels", "terms_size", "chain_terms", "MAX_LINKS"]
 

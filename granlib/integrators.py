@@ -28,10 +28,10 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from .compile_cache import jit  # numba.njit(cache=True), its cache keyed alike in every process
+from .compile_cache import jit  # the one home of jit (numba.njit(cache=True), keyed alike)
 
 __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "SimulationResult",
-           "PiecewiseSolution", "event", "jit", "STATUS_MESSAGES", "REST_MESSAGES",
+           "PiecewiseSolution", "event", "STATUS_MESSAGES", "REST_MESSAGES",
            "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
            "guarded_solve_ivp", "guarded_solve_compiled",
            "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",

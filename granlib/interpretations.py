@@ -128,8 +128,8 @@ TABLEAUX = {
 
 
 def _make_tableau_run():
+    from .compile_cache import jit
     from .double import rhs_sign
-    from .integrators import jit
 
     @jit
     def run(y0, h, t_max, p, threshold, A, b):
