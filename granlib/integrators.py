@@ -1,4 +1,13 @@
-r"""Fixed-step integrators (explicit Euler, classical RK4) and the shared result records.
+r"""What every model's methods share: result records, status messages, steps and guards.
+
+* the result records (:class:`SimulationResult`, :class:`Phase`, :class:`PiecewiseSolution`)
+  and the words of each run status (:data:`STATUS_MESSAGES`);
+* the fixed-step steps, explicit Euler and classical RK4 (below);
+* the guards around the adaptive solvers, scipy's (:func:`guarded_solve_ivp`) and the compiled
+  DOP853 (:func:`guarded_solve_compiled`): a budget of right-hand-side evaluations, a failure
+  as a status, never an exception;
+* the scans for a crossing that falls within one solver step (:func:`missed_crossing`,
+  :func:`missed_crossing_compiled`) and the fixed-step runs' energy check.
 
 A fixed-step method is a *step function* built around a right-hand side ``f(t, y, p, s1, s2)``
 (``p`` the packed parameters, ``s1, s2`` two signs, the shape every granlib right-hand side
