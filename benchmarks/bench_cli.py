@@ -18,12 +18,11 @@ run it from the checkout to measure.
 
 import argparse
 import os
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
+
+from timing import child_time
 
 TARGET = 3.0
 BASELINE = [sys.executable, "-c", "import numpy, scipy"]
@@ -33,18 +32,6 @@ MORE = {
     "chain --n 3": [sys.executable, "-m", "granlib", "chain", "--n", "3"],
     "single --method euler": [sys.executable, "-m", "granlib", "single", "--method", "euler"],
 }
-
-
-def _once(cmd, cwd=None):
-    """(wall, CPU) seconds of one run of ``cmd`` (in the folder ``cwd``)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, check=False, cwd=cwd)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if done.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.decode()}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main(argv=None):
@@ -72,11 +59,11 @@ def _run(args, tmp):
         commands["trivial cached numba call"] = (
             [sys.executable, "-c", "import trivial; trivial.f(1.0)"], tmp)
     for cmd, cwd in commands.values():  # warm-up: the numba cache filled, the files in memory
-        _once(cmd, cwd)
+        child_time(cmd, cwd)
     times = {name: [] for name in commands}
     for _ in range(args.runs):
         for name, (cmd, cwd) in commands.items():
-            times[name].append(_once(cmd, cwd))
+            times[name].append(child_time(cmd, cwd))
     base_wall = statistics.median(w for w, _ in times["import numpy, scipy"])
     base_cpu = statistics.median(c for _, c in times["import numpy, scipy"])
     print(f"{'command':<26} {'wall [s]':>9} {'CPU [s]':>8} {'wall ratio':>11} {'CPU ratio':>10}"

@@ -18,27 +18,14 @@ above).
 
 import argparse
 import os
-import resource
-import subprocess
 import sys
 import tempfile
-import time
+
+from timing import child_time
 
 TARGET = 30.0  # s of CPU per first answer
 RUNS = (("single", "events"), ("single", "euler"), ("double", "events"), ("double", "heun"),
         ("double", "rk4"))
-
-
-def _cpu_of(cmd, env):
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if done.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return cpu, wall
 
 
 def _sequence(runs):
@@ -48,7 +35,7 @@ def _sequence(runs):
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         for model, method in runs:
             cmd = [sys.executable, "-m", "granlib", model, "--method", method, "--json"]
-            cpu, wall = _cpu_of(cmd, env)
+            wall, cpu = child_time(cmd, env=env)
             total += cpu
             print(f"{model + '/' + method:<20} {cpu:>8.1f} {wall:>9.1f}", flush=True)
     print(f"all {len(runs)} after a fresh install: {total:.1f} s of CPU")
@@ -74,10 +61,10 @@ def main(argv=None):
         with tempfile.TemporaryDirectory(prefix="granlib-numba-") as cache:
             env = dict(os.environ, NUMBA_CACHE_DIR=cache)
             cmd = [sys.executable, "-m", "granlib", model, "--method", method, "--json"]
-            cpu, wall = _cpu_of(cmd, env)
+            wall, cpu = child_time(cmd, env=env)
             line = f"{model + '/' + method:<16} {cpu:>8.1f} {wall:>9.1f}"
             if args.warm:
-                line += f" {_cpu_of(cmd, env)[0]:>13.2f}"
+                line += f" {child_time(cmd, env=env)[1]:>13.2f}"
         worst = max(worst, cpu)
         print(line, flush=True)
     print(f"worst: {worst:.1f} s of CPU ({'within' if worst <= TARGET else 'above'} the target)")

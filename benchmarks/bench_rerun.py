@@ -15,27 +15,15 @@ Run: ``python benchmarks/bench_rerun.py`` (``--runs N``, default 5; ``--chapter 
 
 import argparse
 import os
-import resource
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import child_time
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 4.0
-
-
-def _timed(cmd, env):
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    done = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True, check=False)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if done.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr[-2000:]}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main(argv=None):
@@ -56,11 +44,11 @@ def main(argv=None):
             "granlib rerun": [sys.executable, "-m", "granlib", "rerun", args.chapter, "-y",
                               args.params, "--out", str(Path(tmp) / "page")],
         }
-        _timed(runs["papermill"], env)  # warm-up: the compiled cache, the kernel's imports
+        child_time(runs["papermill"], ROOT, env)  # warm-up: compiled cache, kernel imports
         times = {name: [] for name in runs}
         for _ in range(args.runs):
             for name, cmd in runs.items():
-                times[name].append(_timed(cmd, env))
+                times[name].append(child_time(cmd, ROOT, env))
     print(f"{'command':<16} {'wall [s]':>9} {'CPU [s]':>8}   (medians of {args.runs})")
     for name, values in times.items():
         wall = statistics.median(w for w, _ in values)
