@@ -104,16 +104,16 @@ def compiled_modules(root=None) -> list:
     root, files, texts, imports = _sources(root)
     numba_modules = {n for n, t in texts.items() if "numba" in t and any(
         _NUMBA_IMPORT.match(line.lstrip()) for line in t.splitlines() if "numba" in line)}
-    helpers = {n: set() for n in numba_modules}
+    helpers = {n: _helpers(texts[n]) for n in numba_modules}
+    seeds = {n: set() for n in numba_modules}
     grown = True
     while grown:  # helpers imported from another numba module (compile_cache.jit ...) count
         grown = False
         for n in numba_modules:
             imported = {i for target, names in imports[n] for i in names
                         if i in helpers.get(target, ())}
-            found = _helpers(texts[n], imported)
-            if found != helpers[n]:
-                helpers[n], grown = found, True
+            if imported != seeds[n]:  # a module is read again only when it gains a seed
+                seeds[n], helpers[n], grown = imported, _helpers(texts[n], imported), True
     compiled = set(numba_modules)
     grown = True
     while grown:  # a module using a helper of a compiled module (through an import)

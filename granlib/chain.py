@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import events
+from .compile_cache import jit
 from .dynamics import HEAD as _HEAD
 from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
 from .events import RegimeModel
@@ -47,7 +48,6 @@ from .integrators import (
     PiecewiseSolution,
     SimulationResult,
     instability_tolerance,
-    jit,
 )
 from .params import (
     PHYSICAL_RANGE,

@@ -98,7 +98,7 @@ class _StableCache(FunctionCache):
         cells = b"" if func.__closure__ is None else fingerprint(
             tuple(c.cell_contents for c in func.__closure__))
         return (sig, codegen.magic_tuple(), (hashlib.sha256(func.__code__.co_code).hexdigest(),
-                                             hashlib.sha256(cells).hexdigest()))
+                                             cells.hex()))
 
 
 def jit(func):

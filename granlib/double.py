@@ -57,6 +57,7 @@ from numba.extending import register_jitable
 from . import _generated as gen
 from . import events
 from . import kernels as K
+from .compile_cache import jit
 from .events import REGIME_NAMES, RegimeModel
 from .forces import immersed_volume
 from .integrators import (
@@ -67,7 +68,6 @@ from .integrators import (
     PiecewiseSolution,
     SimulationResult,
     instability_tolerance,
-    jit,
     make_rk4_step,
     put_column,
     track_extremes,

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba.extending import register_jitable
 
+from .compile_cache import jit
 from .integrators import (
     JOINT_IN_BED,
     MAX_RHS_EVALUATIONS,
@@ -58,7 +59,6 @@ from .integrators import (
     Phase,
     guarded_solve_compiled,
     guarded_solve_ivp,
-    jit,
     missed_crossing,
     missed_crossing_compiled,
     trimmed,

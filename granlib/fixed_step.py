@@ -16,11 +16,11 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
+from .compile_cache import jit
 from .dynamics import kernels
 from .integrators import (
     ENERGY_CHECK_EVERY,
     JOINT_IN_BED,
-    jit,
     put_column,
     track_extremes,
 )

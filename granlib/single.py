@@ -30,6 +30,7 @@ import numpy as np
 
 from . import forces
 from . import kernels as K
+from .compile_cache import jit
 from .integrators import (
     ENERGY_CHECK_EVERY,
     REST_MESSAGES,
@@ -40,7 +41,6 @@ from .integrators import (
     SimulationResult,
     guarded_solve_ivp,
     instability_tolerance,
-    jit,
     make_euler_step,
     missed_crossing,
     missed_crossing_compiled,
