@@ -62,10 +62,8 @@ def _digest(value):
 def _plain(value):
     import numpy as np
 
-    if isinstance(value, np.ndarray):
-        return [_plain(v) if isinstance(v, np.ndarray) else v for v in value.tolist()]
-    if isinstance(value, np.generic):
-        return value.item()
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()  # nested lists of Python floats, or one Python scalar
     raise TypeError(f"not JSON: {type(value).__name__}")
 
 
