@@ -439,6 +439,21 @@ def _dense_at(t, t_old, h, y_old, F, out):
 
 
 @numba.njit(**_NOPYTHON)
+def dense_value(ts, ys, hs, F, t):
+    """The interpolant of a solution (:class:`DenseSolution`'s arrays) at one finite time
+    ``t``: the segment as ``numpy.searchsorted`` finds it (clipped to the first and last),
+    then :func:`_dense_at` -- the operations of the array path, so the same bits."""
+    seg = np.searchsorted(ts, t) - 1
+    if seg < 0:
+        seg = 0
+    elif seg > hs.size - 1:
+        seg = hs.size - 1
+    out = np.empty(ys.shape[1])
+    _dense_at(t, ts[seg], hs[seg], ys[seg], F[seg], out)
+    return out
+
+
+@numba.njit(**_NOPYTHON)
 def _event_value(events, which, t, t_old, h, y_old, F, args, ywork, gwork):
     _dense_at(t, t_old, h, y_old, F, ywork)
     events(t, ywork, args, gwork)
@@ -866,6 +881,9 @@ class DenseSolution:
         self.t_max = ts[-1]
 
     def __call__(self, t):
+        if type(t) is float and self.n_segments and math.isfinite(t):
+            # one instant (a root finder's probe): compiled, some 40 times quicker
+            return dense_value(self.ts, self.ys, self.hs, self.F, t)
         t = np.asarray(t, dtype=float)
         if t.ndim > 1:
             raise ValueError("`t` must be a float or a 1-D array.")

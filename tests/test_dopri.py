@@ -389,6 +389,29 @@ def test_dense_solution_shapes_and_boundaries(index_order):
         got.sol(np.zeros((2, 2)))
 
 
+def test_dense_solution_at_one_instant_is_the_array_path_bit_for_bit(index_order):
+    # a Python float takes the compiled path (dopri.dense_value, what a root finder probes):
+    # the same bits as the array path and as scipy, at step ends, between them, outside the
+    # span and at the ends of the segments' own floats
+    rhs, span, y0, args = PROBLEMS["linear"]
+    ref, got = both(rhs, span, y0, args, rtol=1e-8, atol=1e-10)
+    rng = np.random.default_rng(7)
+    ends = ref.t.tolist()
+    times = (ends + [np.nextafter(t, -np.inf) for t in ends] + [np.nextafter(t, np.inf)
+             for t in ends] + rng.uniform(span[0] - 0.5, span[1] + 0.5, 300).tolist()
+             + [-1e300, 1e300, -0.0])
+    for t in map(float, times):
+        with np.errstate(over="ignore"):  # 1e300 s from the span: inf, on both paths
+            one, ref_one = got.sol(t), ref.sol(t)
+            array = got.sol(np.array([t]))[:, 0]
+        assert one.shape == (3,)
+        assert np.array_equal(one, array), t
+        assert np.array_equal(one, ref_one), t
+    # not finite: the array path's answer (NaN), not an error
+    assert np.array_equal(got.sol(math.nan), got.sol(np.array([math.nan]))[:, 0],
+                          equal_nan=True)
+
+
 # --- arguments, failures and the budget ------------------------------------------------------
 
 @pytest.mark.parametrize("kwargs, match", [
