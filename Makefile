@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements.lock
 
-.PHONY: all book test reproduce unit unit-tests notebooks execute book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain rerun lab
+.PHONY: all book test reproduce unit unit-tests durations notebooks execute book-test lint bench clean codegen lock system-deps pdf pdf-test book-chain rerun lab
 
 all: book
 
@@ -161,17 +161,30 @@ book-test: system-deps $(STAMP)
 		tests/test_explore.py -p no:cacheprovider
 
 # The unit tests without the tests of the built book (browser, built: they need the build).
+UNIT_MARKERS := -m "not browser and not built"
 unit-tests: $(STAMP)
-	$(NB_ENV) $(PY) -m pytest -q -m "not browser and not built"
+	$(NB_ENV) $(PY) -m pytest -q $(UNIT_MARKERS)
+
+# The same tests in UNIT_SHARDS parts of whole files that take about as long as each other
+# (tests/shards.py, by the times of tests/durations.json): `make unit-shard-2` is the second.
+# `make durations` records those times again (the unit tests, run once, one after the other).
+UNIT_SHARDS ?= 3
+UNIT_SHARD_JOBS := $(addprefix unit-shard-,$(shell seq 1 $(UNIT_SHARDS)))
+unit-shard-%: $(STAMP)
+	$(NB_ENV) $(PY) -m pytest -q $(UNIT_MARKERS) --shard $*/$(UNIT_SHARDS) -p no:cacheprovider
+
+durations: $(STAMP)
+	$(NB_ENV) $(PY) -m pytest -q $(UNIT_MARKERS) --record-durations tests/durations.json
 
 # System packages and the venv, then TEST_JOBS jobs at once (each one's output printed when
-# it ends; TEST_JOBS=1 runs them one after the other): the book build first, and as soon as
-# it is done the browser test and the PDF from the book's environment, then the tests of the
-# PDF and of the API reference -- beside the unit tests and nbval, which fill the other core.
+# it ends; TEST_JOBS=1 runs them one after the other): the book's chain (the build, then the
+# browser test and the PDF, then the tests of the PDF and of the API reference), nbval, and
+# the unit tests in UNIT_SHARDS parts, longest jobs first, so that no core idles while one
+# long job finishes (one job of all the unit tests outlasted the rest by minutes).
 TEST_JOBS ?= 2
 test: system-deps $(STAMP)
-	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target book-chain unit-tests \
-		notebooks
+	$(MAKE) --no-print-directory -j$(TEST_JOBS) --output-sync=target book-chain notebooks \
+		$(UNIT_SHARD_JOBS)
 
 # The book's chain of `make test`: the build, then its browser test and the PDF (sharing the
 # jobs of the make that runs it), then the PDF's tests.

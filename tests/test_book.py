@@ -27,7 +27,7 @@ Beyond what a page shows, what a reader does with it:
   show no raw TeX (Sphinx summarises a result from the page's HTML source, where mathematics
   is still TeX).
 
-Full-page screenshots (``<page>-1280.png``, ``<page>-400.png``) go to ``screenshots/`` beside
+Full-page screenshots (``<page>-1280.jpg``, ``<page>-400.jpg``) go to ``screenshots/`` beside
 the HTML directory, for review.  Each failure names the page, the width and the defect.
 
 The HTML directory is ``_build/html`` unless ``GRANLIB_BOOK_HTML`` names another (a private
@@ -69,7 +69,9 @@ REQUIRED = os.environ.get("GRANLIB_BROWSER_TEST", "") not in ("", "0")
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run",
-                 "--disable-quic"]
+                 "--disable-quic",
+                 # no host name resolves but the book's server: nothing leaves the machine
+                 "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"]
 WIDTHS = (1280, 400)
 HEIGHT = 900
 
@@ -410,28 +412,47 @@ def browser():
             browser.close()
 
 
+#: Resolves when every running CSS transition and finite animation of the page has finished
+#: (at most 3 s): what a change of width sets moving has come to rest.
+_SETTLED_JS = """async () => {
+    const moving = document.getAnimations().filter(a => a.playState === 'running'
+        && a.effect && Number.isFinite(a.effect.getComputedTiming().endTime));
+    await Promise.race([Promise.all(moving.map(a => a.finished.catch(() => null))),
+                        new Promise(r => setTimeout(r, 3000))]);
+}"""
+
+
 class Visit:
     """One page opened in a fresh browser context, with every console message, script error
     and network problem recorded, and measured at each width of :data:`WIDTHS`."""
 
-    def __init__(self, browser, site: str, name: str, path: str, shots: Path = SCREENSHOTS):
+    def __init__(self, browser, site: str, name: str, path: str, shots: Path = SCREENSHOTS,
+                 context=None):
         self.name = name
         self.failed, self.foreign, self.console, self.errors = [], [], [], []
         self.overflow = {}
-        self.context = browser.new_context(viewport={"width": WIDTHS[0], "height": HEIGHT})
-        self.context.route("**/*", self._route)
+        # the visits of the book share one context (its HTTP cache: the theme's scripts and
+        # MathJax are fetched once, as a reader's browser does); a visit of its own has its own
+        self.own_context = context is None
+        self.context = (browser.new_context(viewport={"width": WIDTHS[0], "height": HEIGHT})
+                        if context is None else context)
         self.page = self.context.new_page()
         page = self.page
+        page.set_viewport_size({"width": WIDTHS[0], "height": HEIGHT})
+        # a request to another host is recorded here and fails in the browser, which resolves
+        # no host name but 127.0.0.1 (CHROMIUM_ARGS); intercepting requests instead (route)
+        # would turn the HTTP cache off
+        page.on("request", lambda r: self._request(r.url))
         page.on("requestfailed", lambda r: self.failed.append(f"{r.url} ({r.failure})"))
         page.on("response", lambda r: r.status >= 400
                 and self.failed.append(f"{r.url} (HTTP {r.status})"))
         page.on("pageerror", lambda e: self.errors.append(str(e)))
         page.on("console", lambda m: m.type in ("error", "assert")
                 and self.console.append(m.text))
-        page.goto(site + path, wait_until="networkidle", timeout=60_000)
+        page.goto(site + path, wait_until="load", timeout=60_000)
         if path == "index.html":  # Jupyter Book's redirect to the root chapter
             page.wait_for_url("**/book/intro.html", timeout=30_000)
-            page.wait_for_load_state("networkidle")
+            page.wait_for_load_state("load")
         # MathJax 3 resolves startup.promise once the first typesetting pass is done; Sphinx
         # loads MathJax only on pages that have mathematics
         self.has_mathjax = page.evaluate(
@@ -446,7 +467,8 @@ class Visit:
                 return img.complete ? null : new Promise(r => { img.onload = img.onerror = r; });
             }));
         }""")
-        page.wait_for_load_state("networkidle")
+        # the fonts the typesetting asked for, before anything is measured
+        page.evaluate("async () => { await document.fonts.ready; }")
         self.raw = page.evaluate(_VISIBLE_TEXT_JS, CODE_SELECTOR)
         self.all_text = page.evaluate(
             "() => (document.querySelector('article.bd-article') || document.body).innerText")
@@ -478,36 +500,36 @@ class Visit:
                               "() => requestAnimationFrame(r)))")
                 # the theme slides its sidebars out with CSS transitions: let them finish, or
                 # the measurement and the screenshot catch the page mid-way
-                page.wait_for_timeout(600)
+                page.evaluate(_SETTLED_JS)
             self.overflow[width] = page.evaluate(_OVERFLOW_JS)
-            page.screenshot(path=str(shots / f"{name.replace('/', '-')}-{width}.png"),
-                            full_page=True)
+            page.screenshot(path=str(shots / f"{name.replace('/', '-')}-{width}.jpg"),
+                            full_page=True, type="jpeg", quality=85)
 
-    def _route(self, route):
-        host = urlsplit(route.request.url).hostname
-        if route.request.url.startswith(("data:", "blob:")) or host == "127.0.0.1":
-            route.continue_()
-        else:
-            self.foreign.append(route.request.url)
-            route.abort()
+    def _request(self, url):
+        if not url.startswith(("data:", "blob:")) and urlsplit(url).hostname != "127.0.0.1":
+            self.foreign.append(url)
 
     def close(self):
-        self.context.close()
+        self.page.close()
+        if self.own_context:
+            self.context.close()
 
 
 @pytest.fixture(scope="module")
 def visits(site, browser):
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     opened, start = {}, time.perf_counter()
+    context = browser.new_context(viewport={"width": WIDTHS[0], "height": HEIGHT})
     for name, path in PAGES.items():
         if not (HTML / path).exists():
             pytest.fail(f"{name}: {path} is missing from the build in {HTML}")
-        opened[name] = Visit(browser, site, name, path)
+        opened[name] = Visit(browser, site, name, path, context=context)
     print(f"\n{len(opened)} pages at {WIDTHS} px in {time.perf_counter() - start:.1f} s; "
           f"screenshots in {SCREENSHOTS}")
     yield opened
     for visit in opened.values():
         visit.close()
+    context.close()
 
 
 # -- tests ----------------------------------------------------------------------------------
