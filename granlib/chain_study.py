@@ -32,22 +32,19 @@ import numpy as np
 
 from . import chain as chain_mod
 from . import events
-from .chain import ALL_METHODS, Chain, simulate_chain
+from .chain import Chain, simulate_chain
 from .codegen import MAX_LINKS
 from .params import (
     PHYSICAL_RANGE,
     DoublePendulum,
     ParameterError,
-    check_angle_deg,
     check_count,
-    check_number,
-    check_positive,
 )
 from .workers import map_in_order
 
-__all__ = ["FAMILIES", "NOTEBOOK_PARAMETERS", "MAX_TIP_SPEED", "impact_shape", "study_chain",
-           "joint_positions", "rigid_impact_rates", "force_along", "run_case", "run_cases",
-           "check_parameters", "outcome", "study_cases", "by_speed", "faster_sooner"]
+__all__ = ["FAMILIES", "MAX_TIP_SPEED", "impact_shape", "study_chain", "joint_positions",
+           "rigid_impact_rates", "force_along", "run_case", "run_cases", "check_parameters",
+           "check_combination", "outcome", "study_cases", "by_speed", "faster_sooner"]
 
 #: The two ways of cutting the chain (see the module's docstring).
 FAMILIES = ("equal", "split_upper")
@@ -234,75 +231,48 @@ def run_cases(cases, jobs: int = 2) -> list:
 # ---------------------------------------------------------------------------------------------
 # the chapter's papermill parameters
 
-#: name -> what it is (the chapter's parameters cell defines each).
-NOTEBOOK_PARAMETERS = {
-    "n_links": f"list of link counts, each an integer in [1, {MAX_LINKS}]",
-    "total_mass": "total mass of the chain (kg)",
-    "total_length": "total length of the chain (m)",
-    "q0_deg": "impact angles spread over the links (deg), at least two, each in (0, 90)",
-    "impact_velocities": f"tip speeds at impact (m/s), each in (0, {MAX_TIP_SPEED:g}]",
-    "method": f"one of {ALL_METHODS}",
-    "t_max": "time limit (s), in (0, 100]",
-}
-
-
-def _number_list(name, value, lowest=1, highest=1000):
-    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
-        raise ParameterError(f"{name} must be a list (got {value!r})")
-    if not lowest <= len(value) <= highest:
-        raise ParameterError(f"{name} must hold {lowest} to {highest} values (got "
-                             f"{len(value)})")
-    return list(value)
-
-
 def check_parameters(values: dict) -> dict:
-    """Validate the chapter's papermill parameters (:data:`NOTEBOOK_PARAMETERS`).
+    """Validate the chapter's papermill parameters; return them normalised.
 
-    Returns them normalised; raises :class:`~granlib.params.ParameterError` with one line
-    naming the first bad parameter and its range.  Every case of the chapter is then checked
-    by the library itself (:func:`granlib.chain.check_arguments`), so what the chapter accepts
-    the library runs.
+    The parameters, their types and ranges are those of the chapter's entry in
+    :mod:`granlib.chapter_params` (the one schema of every chapter); this is
+    ``chapter_params.validate("chains", values)``, which checks each value alone and then calls
+    :func:`check_combination`.  Raises :class:`~granlib.params.ParameterError` with one line
+    naming the first bad parameter and its range.
     """
-    unknown = sorted(set(values) - set(NOTEBOOK_PARAMETERS))
-    if unknown:
-        raise ParameterError(f"unknown parameter {unknown[0]!r}; the chapter takes "
-                             f"{', '.join(NOTEBOOK_PARAMETERS)}")
-    missing = [k for k in NOTEBOOK_PARAMETERS if k not in values]
-    if missing:
-        raise ParameterError(f"parameter {missing[0]!r} is missing")
-    n_links = _number_list("n_links", values["n_links"], 1, MAX_LINKS)
-    n_links = [check_count(f"n_links[{i}]", v, 1, MAX_LINKS) for i, v in enumerate(n_links)]
+    from .chapter_params import validate
+
+    return validate("chains", values)
+
+
+def check_combination(values: dict) -> dict:
+    """The checks of the chapter's parameters that need several of them, on values already
+    checked one by one (:func:`granlib.chapter_params.validate`): link counts once each
+    (returned sorted), a mass and a length that every link of the longest chain can have, a
+    method the one-link chain has, then every case of the chapter by the library itself
+    (:func:`granlib.chain.check_arguments`), so that what the chapter accepts the library runs.
+    """
+    out = dict(values)
+    n_links = list(values["n_links"])
     if len(set(n_links)) != len(n_links):
         raise ParameterError(f"n_links must not repeat a link count (got {n_links!r})")
-    n_links = sorted(n_links)
-    out = {"n_links": n_links}
+    out["n_links"] = n_links = sorted(n_links)
     for name, key, unit in (("total_mass", "m", "kg"), ("total_length", "L", "m")):
         lower, upper = PHYSICAL_RANGE[key]
         # every link of every chain must be a valid link: n * lower <= total <= upper
         low, high = lower * max(n_links), upper
-        v = check_number(name, values[name])
-        if not low <= v <= high:
+        if not low <= values[name] <= high:
             raise ParameterError(f"{name} must be in [{low:g}, {high:g}] {unit} for "
-                                 f"{max(n_links)} links (got {v!r})")
-        out[name] = v
-    q0 = _number_list("q0_deg", values["q0_deg"], 2, 100)
-    out["q0_deg"] = [check_angle_deg(f"q0_deg[{i}]", v) for i, v in enumerate(q0)]
-    speeds = _number_list("impact_velocities", values["impact_velocities"], 1, 100)
-    out["impact_velocities"] = [check_positive(f"impact_velocities[{i}]", v, MAX_TIP_SPEED)
-                                for i, v in enumerate(speeds)]
-    method = values["method"]
-    if method not in ALL_METHODS:
-        raise ParameterError(f"method must be one of {ALL_METHODS} (got {method!r})")
-    if method not in chain_mod.ONE_LINK_METHODS and 1 in n_links:
+                                 f"{max(n_links)} links (got {values[name]!r})")
+    if values["method"] not in chain_mod.ONE_LINK_METHODS and 1 in n_links:
         raise ParameterError(f"method must be one of {chain_mod.ONE_LINK_METHODS} when n_links "
-                             f"holds 1 (the single pendulum's methods; got {method!r})")
-    out["method"] = method
-    out["t_max"] = check_positive("t_max", values["t_max"], 100.0)
+                             f"holds 1 (the single pendulum's methods; got "
+                             f"{values['method']!r})")
     for case in study_cases(out):
         chain, q0_n = study_chain(case["family"], case["n"], out["total_mass"],
                                   out["total_length"], out["q0_deg"])
         chain_mod.check_arguments(q0_n, rigid_impact_rates(chain, q0_n, case["tip_speed"]),
-                                  chain, method, 1e-6, out["t_max"], 2e-3)
+                                  chain, out["method"], 1e-6, out["t_max"], 2e-3)
     return out
 
 

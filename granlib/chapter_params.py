@@ -13,9 +13,12 @@ check a value, so that
 
 and none of the three can disagree with the others.  A check is in two steps: every
 parameter alone (its type and range, one line naming it), then the checks that need several
-of them or the model, which are the library's own (:func:`granlib.cases.validate_case`,
-:func:`granlib.params.validate_notebook_parameters`, :func:`granlib.chain_study.check_parameters`,
-:func:`granlib.explore.check_parameters`): what a chapter accepts, its calls into granlib run.
+of them or the model, which are the library's own (:func:`granlib.cases.validate_case`, the
+models' ``check_arguments`` on every impact case of a model chapter,
+:func:`granlib.chain_study.check_combination`, :func:`granlib.explore.check_combination`): what
+a chapter accepts, its calls into granlib run.  No other module lists a chapter's parameters or
+their ranges: ``granlib.explore.check_parameters`` and ``granlib.chain_study.check_parameters``
+are :func:`validate` of their chapter.
 
 Examples
 --------
@@ -286,25 +289,86 @@ def _constants():
 
 # -- the joint checks: the library's own -------------------------------------------------------
 
-def _model_notebook(kind):
-    def joint(values):
-        from .params import validate_notebook_parameters
+# the model chapters' impact angles -> the library's arguments, and the names of the rates
+_NOTEBOOK_ANGLES = {"single": ("q0_deg",), "double": ("q10_deg", "q20_deg")}
+_RATE_NAMES = {"single": ("dq0",), "double": ("dq10", "dq20")}
 
-        return validate_notebook_parameters(kind, values)
+
+def _model_notebook(kind):
+    """The joint check of a model chapter (``single_pendulum``, ``double_pendulum``): every
+    impact case passed, with the model record and the other parameters, to the library's own
+    ``granlib.single.check_arguments`` / ``granlib.double.check_arguments`` -- for the chosen
+    method and, a chapter that takes a step running the library's fixed-step methods with it
+    whatever ``method`` says, for each of those -- so that a chapter accepts exactly what
+    ``simulate_single`` / ``simulate_double`` accept.  Every parameter that is not an impact
+    angle, the list of impact velocities or a field of the model record is an argument of
+    ``simulate_*`` of the same name."""
+
+    def joint(values):
+        import inspect
+        from dataclasses import fields
+
+        if kind == "single":
+            from . import single as lib
+            from .params import SinglePendulum as record
+            simulate, chapter_name = lib.simulate_single, "single_pendulum"
+        else:
+            from . import double as lib
+            from .params import DoublePendulum as record
+            simulate, chapter_name = lib.simulate_double, "double_pendulum"
+        allowed = names(chapter_name)
+        angles = _NOTEBOOK_ANGLES[kind]
+        record_fields = [f.name for f in fields(record) if f.name in values]
+        model = record(**{n: values[n] for n in record_fields})
+        cases = values["impact_velocities"]
+        if kind == "single":
+            cases = [[v] for v in cases]
+        # every other name is an argument of simulate_*: its defaults, then the chapter's
+        arguments = {n: p.default for n, p in inspect.signature(simulate).parameters.items()
+                     if p.default is not inspect.Parameter.empty}
+        arguments.update({n: values[n] for n in allowed if n not in angles
+                          and n != "impact_velocities" and n not in record_fields})
+        arguments["model"] = model
+        check = inspect.signature(lib.check_arguments).parameters
+        methods = [values["method"]]
+        if "step" in allowed:
+            methods += [m for m in lib.METHODS if m != "events" and m not in methods]
+        for i, rates in enumerate(cases):
+            for method in methods:
+                call = dict(arguments, method=method,
+                            **dict(zip(_RATE_NAMES[kind], rates, strict=True)))
+                for notebook_name in angles:
+                    call[notebook_name] = values[notebook_name]
+                _check_notebook_call(lib, check, call, angles, _RATE_NAMES[kind], i)
+        return values
 
     return joint
 
 
-def _chains(values):
-    from .chain_study import check_parameters
+def _check_notebook_call(lib, check, call, angles, rate_names, i):
+    """``lib.check_arguments`` on one call, its message in the chapter's names."""
+    try:
+        lib.check_arguments(**{n: call[n] for n in check if n in call})
+    except ParameterError as exc:
+        message = str(exc)
+        for a in angles:  # the library names the angle q0, the chapter q0_deg
+            if message.startswith(a[:-4] + " "):
+                raise ParameterError(a + message[len(a) - 4:]) from None
+        if message.startswith(rate_names):
+            raise ParameterError(f"impact_velocities[{i}]: {message}") from None
+        raise
 
-    return check_parameters(values)
+
+def _chains(values):
+    from .chain_study import check_combination
+
+    return check_combination(values)
 
 
 def _explore(values):
-    from .explore import check_parameters
+    from .explore import check_combination
 
-    return check_parameters(values)
+    return check_combination(values)
 
 
 class _Naming:
@@ -545,10 +609,29 @@ def _chapters():
                "impact rates [q10', q20'] of the double pendulum (q10 = 75, q20 = 45 deg)"),
             _p("frames", integer(2, 500), 50, "", "frames of each animation"),
         ), _animation),
-        Chapter("explore", tuple(
-            _p(name, spec, default, unit, meaning)
-            for name, spec, default, unit, meaning in _explore_parameters(ex))
-            , _explore),
+        Chapter("explore", (
+            _p("single_q0_range", _grid_axis(*ex.SINGLE_Q0_RANGE, "deg"), [10.0, 70.0], "deg",
+               "impact angles q0 of the single pendulum's grid, [start, stop]"),
+            _p("single_q0_count", integer(2, ex.MAX_SINGLE_ANGLES), 7, "",
+               "points of that axis"),
+            _p("single_rate_range", _grid_axis(*ex.SINGLE_RATE_RANGE, "rad/s"), [-6.0, -0.1],
+               "rad/s", "impact rates q0' of the grid, [start, stop]"),
+            _p("single_rate_count", integer(2, ex.MAX_SINGLE_RATES), 60, "",
+               "points of that axis"),
+            _p("double_rate_range", _grid_axis(*ex.PAGE_RATE_RANGE, "rad/s"), [-7.0, -1.0],
+               "rad/s", "impact rates q10', q20' of the double pendulum's grid, "
+                        "[start, stop]"),
+            _p("double_rate_count", integer(2, ex.MAX_DOUBLE_RATES), 25, "",
+               "points of that axis"),
+            _p("double_q10", real(*ex.PAGE_Q10_RANGE, unit="deg"), 75.0, "deg",
+               "impact angle q10 of the double pendulum"),
+            _p("double_q20", real(*ex.PAGE_Q20_RANGE, unit="deg"), 45.0, "deg",
+               "impact angle q20 of the double pendulum"),
+            _p("curve_samples", integer(20, ex.MAX_SAMPLES), 80, "",
+               "instants at which the double pendulum's curves are stored"),
+            _p("jobs", integer(1, 64), 2, "",
+               "worker processes for the grids (at most the machine's cores)"),
+        ), _explore),
         Chapter("chains", (
             _p("n_links", list_of(integer(1, c["max_links"]), 1, c["max_links"]),
                [1, 2, 3, 4, 5, 6], "", "numbers of links (each once)"),
@@ -570,33 +653,11 @@ def _chapters():
     return {ch.name: ch for ch in chapters}
 
 
-def _explore_parameters(ex):
-    """The Explore chapter's parameters, from :data:`granlib.explore.NOTEBOOK_PARAMETERS`
-    (its kinds and ranges) with their defaults and meanings."""
-    meaning = {
-        "single_q0_range": ([10.0, 70.0], "impact angles q0 of the single pendulum's grid, "
-                                          "[start, stop]"),
-        "single_q0_count": (7, "points of that axis"),
-        "single_rate_range": ([-6.0, -0.1], "impact rates q0' of the grid, [start, stop]"),
-        "single_rate_count": (60, "points of that axis"),
-        "double_rate_range": ([-7.0, -1.0], "impact rates q10', q20' of the double "
-                                            "pendulum's grid, [start, stop]"),
-        "double_rate_count": (25, "points of that axis"),
-        "double_q10": (75.0, "impact angle q10 of the double pendulum"),
-        "double_q20": (45.0, "impact angle q20 of the double pendulum"),
-        "curve_samples": (80, "instants at which the double pendulum's curves are stored"),
-        "jobs": (2, "worker processes for the grids (at most the machine's cores)"),
-    }
-    for name, (kind, (low, high), unit) in ex.NOTEBOOK_PARAMETERS.items():
-        default, text = meaning[name]
-        if kind == "axis":
-            spec = pair(real(low, high, unit=unit))
-            spec = ("[float, float]", f"start < stop, each in [{low:g}, {high:g}]", spec[2])
-        elif kind == "angle":
-            spec = real(low, high, unit=unit)
-        else:
-            spec = integer(low, high)
-        yield name, spec, default, unit, text
+def _grid_axis(low, high, unit):
+    """An axis ``[start, stop]`` of a grid, each end in [low, high] (start < stop is the
+    chapter's joint check, :func:`granlib.explore.check_combination`)."""
+    check = pair(real(low, high, unit=unit))[2]
+    return "[float, float]", f"start < stop, each in [{low:g}, {high:g}]", check
 
 
 _CACHE: dict = {}

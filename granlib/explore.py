@@ -51,9 +51,10 @@ __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantiz
            "pack_curves", "unpack_curves",
            "single_model_js", "double_model_js", "model_js", "page_html", "section_html",
            "paper_cases", "SECTIONS", "map_figure", "case_figure", "REGIME_COLOURS",
-           "check_axis", "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
-           "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE",
-           "NOTEBOOK_PARAMETERS", "check_parameters"]
+           "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
+           "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE", "SINGLE_Q0_RANGE",
+           "SINGLE_RATE_RANGE", "MAX_SINGLE_ANGLES", "MAX_SINGLE_RATES", "MAX_DOUBLE_RATES",
+           "MAX_SAMPLES", "AXES", "check_parameters", "check_combination"]
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
@@ -87,74 +88,39 @@ MAX_SINGLE_ANGLES, MAX_SINGLE_RATES, MAX_DOUBLE_RATES, MAX_SAMPLES = 30, 200, 60
 # grids
 # ------------------------------------------------------------------------------------------
 
-def check_axis(name: str, extent, count, max_count: int, lowest: float, highest: float,
-               unit: str) -> tuple[float, float, int]:
-    """Validate a grid axis given as ``extent = [start, stop]`` and ``count`` points.
+#: Extents of the single pendulum's grid the chapter accepts: impact angles q0 (degrees) and
+#: impact rates q0' (rad/s).
+SINGLE_Q0_RANGE, SINGLE_RATE_RANGE = (1.0, 89.0), (-20.0, -0.01)
 
-    Returns ``(start, stop, count)``; raises :class:`~granlib.params.ParameterError` with one
-    line naming ``name`` and its allowed range.
-    """
-    if not isinstance(extent, (list, tuple)) or len(extent) != 2:
-        raise ParameterError(f"{name} must be a pair [start, stop] ({unit}) (got {extent!r})")
-    start, stop = (check_number(name, v) for v in extent)
-    for v in (start, stop):
-        if not lowest <= v <= highest:
-            raise ParameterError(f"{name} must lie in [{lowest:g}, {highest:g}] {unit} "
-                                 f"(got {extent!r})")
-    if not start < stop:
-        raise ParameterError(f"{name} must be [start, stop] with start < stop (got {extent!r})")
-    count = check_count(name.replace("_range", "_count"), count, 2, max_count)
-    return start, stop, count
-
-
-#: The chapter's papermill parameters: name -> (kind, allowed range, unit).
-NOTEBOOK_PARAMETERS = {
-    "single_q0_range": ("axis", (1.0, 89.0), "deg"),
-    "single_q0_count": ("count", (2, MAX_SINGLE_ANGLES), ""),
-    "single_rate_range": ("axis", (-20.0, -0.01), "rad/s"),
-    "single_rate_count": ("count", (2, MAX_SINGLE_RATES), ""),
-    "double_rate_range": ("axis", PAGE_RATE_RANGE, "rad/s"),
-    "double_rate_count": ("count", (2, MAX_DOUBLE_RATES), ""),
-    "double_q10": ("angle", PAGE_Q10_RANGE, "deg"),
-    "double_q20": ("angle", PAGE_Q20_RANGE, "deg"),
-    "curve_samples": ("count", (20, MAX_SAMPLES), ""),
-    "jobs": ("count", (1, 64), ""),
-}
+#: The grid axes among the chapter's parameters: ``[start, stop]`` parameter -> its count's.
+AXES = {"single_q0_range": "single_q0_count", "single_rate_range": "single_rate_count",
+        "double_rate_range": "double_rate_count"}
 
 
 def check_parameters(values: dict) -> dict:
-    """Validate the chapter's papermill parameters (:data:`NOTEBOOK_PARAMETERS`).
+    """Validate the chapter's papermill parameters; return them normalised (floats, ints).
 
-    Returns them normalised (floats, ints); raises :class:`~granlib.params.ParameterError`
-    with one line naming the first bad parameter and its allowed range.  ``jobs`` is capped at
-    the machine's processor count.
+    The parameters, their types and ranges are those of the chapter's entry in
+    :mod:`granlib.chapter_params` (the one schema of every chapter); this is
+    ``chapter_params.validate("explore", values)``, which checks each value alone and then
+    calls :func:`check_combination`.  Raises :class:`~granlib.params.ParameterError` with one
+    line naming the first bad parameter and its allowed range.
     """
-    unknown = sorted(set(values) - set(NOTEBOOK_PARAMETERS))
-    if unknown:
-        raise ParameterError(f"unknown parameter {unknown[0]!r}; the chapter takes "
-                             f"{', '.join(NOTEBOOK_PARAMETERS)}")
-    out = {}
-    for name, (kind, (low, high), unit) in NOTEBOOK_PARAMETERS.items():
-        if name not in values:
-            raise ParameterError(f"parameter {name!r} is missing")
-        v = values[name]
-        if kind == "axis":
-            count_name = name.replace("_range", "_count")
-            start, stop, _ = check_axis(name, v, values.get(count_name, 2),
-                                        NOTEBOOK_PARAMETERS[count_name][1][1], low, high, unit)
-            out[name] = [start, stop]
-        elif kind == "angle":
-            v = check_number(name, v)
-            if not low <= v <= high:
-                raise ParameterError(f"{name} must lie in [{low:g}, {high:g}] {unit} (got {v!r})")
-            out[name] = v
-        else:
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-                raise ParameterError(f"{name} must be an integer in [{low}, {high}] "
-                                     f"(got {v!r})")
-            out[name] = check_count(name, v, low, high)
-    out["jobs"] = min(out["jobs"], os.cpu_count() or 1)
-    return out
+    from .chapter_params import validate
+
+    return validate("explore", values)
+
+
+def check_combination(values: dict) -> dict:
+    """The checks of the chapter's parameters beyond each value alone, on values already
+    checked one by one: every axis ``[start, stop]`` with ``start < stop``; ``jobs`` capped at
+    the machine's processor count."""
+    for name in AXES:
+        start, stop = values[name]
+        if not start < stop:
+            raise ParameterError(f"{name} must be [start, stop] with start < stop (got "
+                                 f"{values[name]!r})")
+    return dict(values, jobs=min(values["jobs"], os.cpu_count() or 1))
 
 
 def axis_values(start: float, stop: float, count: int) -> np.ndarray:

@@ -3,8 +3,8 @@
 * The schema and the notebooks agree: every chapter with a cell tagged ``parameters`` is in
   the schema and every chapter of the schema has such a notebook; the names of each cell are
   the schema's, in the same order, and its values are the schema's defaults.
-* The library's own name lists (``params.NOTEBOOK_PARAMETERS``, ``chain_study`` and
-  ``explore``'s) are the schema's, and each notebook's validation cell calls ``validate``.
+* No module of the library keeps a list of a chapter's parameters beside the schema, and each
+  notebook's validation cell calls ``validate``.
 * The defaults pass; a bad value of every parameter, per type (wrong type, out of range,
   malformed), is refused with one line naming it; unknown and missing names are named too;
   the checks that need several values (the library's) still apply.
@@ -85,13 +85,16 @@ def test_validation_cell_calls_the_schema(name):
         f"{name}: the cell after `parameters` does not call chapter_params.validate({name!r})")
 
 
-def test_the_librarys_name_lists_are_the_schemas():
+def test_the_schema_is_the_only_list_of_a_chapters_parameters():
     from granlib import chain_study, explore, params
 
-    assert tuple(params.NOTEBOOK_PARAMETERS["single"]) == cp.names("single_pendulum")
-    assert tuple(params.NOTEBOOK_PARAMETERS["double"]) == cp.names("double_pendulum")
-    assert tuple(chain_study.NOTEBOOK_PARAMETERS) == cp.names("chains")
-    assert tuple(explore.NOTEBOOK_PARAMETERS) == cp.names("explore")
+    for module in (chain_study, explore, params):
+        assert not hasattr(module, "NOTEBOOK_PARAMETERS"), module.__name__
+    # the chapters' own entry points are the schema's validate
+    values = cp.defaults("explore") | {"jobs": 1}
+    assert explore.check_parameters(values) == cp.validate("explore", values)
+    assert chain_study.check_parameters(cp.defaults("chains")) == cp.validate(
+        "chains", cp.defaults("chains"))
 
 
 @pytest.mark.parametrize("name", cp.CHAPTER_NAMES)

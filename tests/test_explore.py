@@ -274,14 +274,14 @@ def test_default_parameters_meet_the_issue():
 
 
 @pytest.mark.parametrize("name, value, message", [
-    ("single_q0_range", [10.0, 95.0], r"single_q0_range must lie in \[1, 89\] deg"),
+    ("single_q0_range", [10.0, 95.0], r"single_q0_range\[1\] must be in \[1, 89\] deg"),
     ("single_q0_range", 30.0, "single_q0_range must be a pair"),
     ("single_rate_range", [-1.0, -3.0], "single_rate_range must be .* start < stop"),
-    ("single_rate_range", [-3.0, 0.5], r"single_rate_range must lie in \[-20, -0.01\]"),
+    ("single_rate_range", [-3.0, 0.5], r"single_rate_range\[1\] must be in \[-20, -0.01\]"),
     ("single_rate_count", 500, r"single_rate_count must be .*\[2, 200\]"),
     ("double_rate_count", 1, r"double_rate_count must be .*\[2, 60\]"),
-    ("double_q10", 90.0, r"double_q10 must lie in \[30, 85\] deg"),
-    ("double_rate_range", [-12.0, -1.0], r"double_rate_range must lie in \[-10, 5\] rad/s"),
+    ("double_q10", 90.0, r"double_q10 must be in \[30, 85\] deg"),
+    ("double_rate_range", [-12.0, -1.0], r"double_rate_range\[0\] must be in \[-10, 5\] rad/s"),
     ("curve_samples", 2.5, r"curve_samples must be an integer in \[20, 400\]"),
     ("jobs", 0, r"jobs must be an integer in \[1, 64\]"),
     ("colour", "red", "unknown parameter 'colour'"),

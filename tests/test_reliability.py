@@ -3,7 +3,7 @@ never a NaN, and re-runs are byte-identical.
 
 Every bad-input class of the reliability issue is tried on the library (ParameterError, a
 ValueError naming the parameter and the value), on the command line (exit code 2, one line on
-stderr, no traceback) and on the notebook validation (``validate_notebook_parameters``; the
+stderr, no traceback) and on the notebook validation (``chapter_params.validate``; the
 papermill run itself is in tests/test_notebooks.py).
 """
 
@@ -19,7 +19,7 @@ import time
 import numpy as np
 import pytest
 
-from granlib import sweep
+from granlib import chapter_params, sweep
 from granlib.cases import run_case
 from granlib.cli import main
 from granlib.double import simulate_double
@@ -30,11 +30,15 @@ from granlib.params import (
     ParameterError,
     ResistanceCoefficients,
     SinglePendulum,
-    validate_notebook_parameters,
 )
 from granlib.single import simulate_single
 
 NAN, INF = math.nan, math.inf
+
+
+def validate_model_chapter(kind, values):
+    """The check of a model chapter's parameters (``"single"`` or ``"double"``)."""
+    return chapter_params.validate(f"{kind}_pendulum", values)
 
 
 def raises_naming(func, name, value=None, **kwargs):
@@ -267,7 +271,7 @@ def test_coefficient_sensitivity_rejects(kwargs, name):
 def test_single_notebook_parameters_rejected(kwargs, name):
     base = dict(q0_deg=30.0, impact_velocities=[-3.0], m=10.0, L=0.5, d_c=0.0254, rho=2460.0,
                 g=9.8, method="events", step=2e-5, t_max=2.0)
-    raises_naming(validate_notebook_parameters, name, kind="single", values=base | kwargs)
+    raises_naming(validate_model_chapter, name, kind="single", values=base | kwargs)
 
 
 @pytest.mark.parametrize("kwargs,name", [
@@ -290,7 +294,7 @@ def test_double_notebook_parameters_rejected(kwargs, name):
     base = dict(q10_deg=75.0, q20_deg=45.0, impact_velocities=[[-5.0, -5.0]], m1=1.0, m2=1.0,
                 L1=0.3, L2=0.5, d_c=0.0254, rho=2460.0, g=9.8, method="events", step=1e-6,
                 t_max=1.0)
-    raises_naming(validate_notebook_parameters, name, kind="double", values=base | kwargs)
+    raises_naming(validate_model_chapter, name, kind="double", values=base | kwargs)
 
 
 # -- command line ---------------------------------------------------------------------------
@@ -577,10 +581,11 @@ DOUBLE_NOTEBOOK = dict(q10_deg=75.0, q20_deg=45.0, impact_velocities=[[-5.0, -5.
 def test_the_notebook_methods_are_the_librarys(monkeypatch):
     import granlib.double
 
-    assert validate_notebook_parameters("double", DOUBLE_NOTEBOOK | {"method": "heun"})
+    assert validate_model_chapter("double", DOUBLE_NOTEBOOK | {"method": "heun"})
     # one list of methods: a method added to the model is a method of the notebook
     monkeypatch.setattr(granlib.double, "METHODS", granlib.double.METHODS + ("fancy",))
-    assert validate_notebook_parameters("double", DOUBLE_NOTEBOOK | {"method": "fancy"})
+    monkeypatch.setattr(chapter_params, "_CACHE", {})  # the schema, built again, reads it
+    assert validate_model_chapter("double", DOUBLE_NOTEBOOK | {"method": "fancy"})
 
 
 def test_a_notebook_parameter_is_checked_by_the_library(monkeypatch):
@@ -597,7 +602,7 @@ def test_a_notebook_parameter_is_checked_by_the_library(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(granlib.single, "check_arguments", spy)
-    validate_notebook_parameters("single", dict(q0_deg=30.0, impact_velocities=[-3.0, -1.0],
+    validate_model_chapter("single", dict(q0_deg=30.0, impact_velocities=[-3.0, -1.0],
                                                 m=10.0, L=0.5, d_c=0.0254, rho=2460.0, g=9.8,
                                                 method="euler", step=2e-5, t_max=0.7))
     assert [c["dq0"] for c in calls] == [-3.0, -1.0]
