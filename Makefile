@@ -196,7 +196,7 @@ lint: $(STAMP)
 	$(PY) -m ruff check granlib tests benchmarks
 
 codegen: $(STAMP)
-	$(PY) -m granlib.codegen
+	$(PY) -m granlib.symbolic.codegen
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_single.py

@@ -155,9 +155,9 @@ def _end(result, t_end):
 
 
 def _single_motion(result, q0_deg, model, t) -> _Motion:
-    from . import _generated as gen
     from .params import SinglePendulum
     from .single import resistance_along
+    from .symbolic import _generated as gen
 
     model = SinglePendulum() if model is None else model
     y = result.sol(t)
@@ -172,9 +172,9 @@ def _single_motion(result, q0_deg, model, t) -> _Motion:
 
 
 def _double_motion(result, q10_deg, q20_deg, model, t) -> _Motion:
-    from . import _generated as gen
     from .double import force_along
     from .params import DoublePendulum
+    from .symbolic import _generated as gen
 
     model = DoublePendulum() if model is None else model
     y = result.sol(t)

@@ -300,7 +300,7 @@ def case_summary(job):
 # link 3's length), which set one entry of their list.  Missing lists take the defaults of
 # chain_defaults(n); n is given, or the length of the lists given, or 2.
 
-#: Most links of a chain (:data:`granlib.codegen.MAX_LINKS`, not imported: sympy is slow).
+#: Most links of a chain (:data:`granlib.symbolic.codegen.MAX_LINKS`, not imported: sympy is slow).
 CHAIN_MAX_LINKS = 6
 
 #: The chain's methods (:data:`granlib.chain.ALL_METHODS`, not imported here for speed).

@@ -33,13 +33,13 @@ import numpy as np
 from . import chain as chain_mod
 from . import events
 from .chain import Chain, simulate_chain
-from .codegen import MAX_LINKS
 from .params import (
     PHYSICAL_RANGE,
     DoublePendulum,
     ParameterError,
     check_count,
 )
+from .symbolic.codegen import MAX_LINKS
 from .workers import map_in_order
 
 __all__ = ["FAMILIES", "MAX_TIP_SPEED", "impact_shape", "study_chain", "joint_positions",
@@ -104,7 +104,7 @@ def joint_positions(q, chain: Chain) -> np.ndarray:
     (rad): array (n + 1, 2), or (k, n + 1, 2) for ``q`` of shape (n, k).
 
     Link i runs from joint i - 1 along (sin q_i, cos q_i), as in
-    :func:`granlib.derivation.derive_chain`.
+    :func:`granlib.symbolic.derivation.derive_chain`.
     """
     q = np.asarray(q, dtype=float)
     L = np.asarray(chain.L)[:, None] if q.ndim == 2 else np.asarray(chain.L)

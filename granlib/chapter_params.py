@@ -270,11 +270,11 @@ _UNITS = {"m": "kg", "m1": "kg", "m2": "kg", "L": "m", "L1": "m", "L2": "m", "d_
 def _constants():
     from . import chain_study, explore, uncertainty
     from .chain import ALL_METHODS
-    from .codegen import MAX_LINKS
     from .double import DQ_MAX, RK4_MAX_STEP
     from .double import METHODS as DOUBLE_METHODS
     from .single import EULER_MAX_STEP
     from .single import METHODS as SINGLE_METHODS
+    from .symbolic.codegen import MAX_LINKS
 
     return dict(
         angle=real(0.0, 90.0, open_low=True, open_high=True, unit="deg"),

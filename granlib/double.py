@@ -54,7 +54,6 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from . import _generated as gen
 from . import events
 from . import kernels as K
 from .compile_cache import jit
@@ -79,6 +78,7 @@ from .params import (
     check_number,
     check_run_options,
 )
+from .symbolic import _generated as gen
 
 __all__ = ["pack", "rhs", "rhs_sign", "rk4_step_reference", "rk4_steps", "regime_rhs",
            "regime_terms", "simulate_double",

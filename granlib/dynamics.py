@@ -1,7 +1,7 @@
 r"""Kinematics and dynamics of a chain of n links, compiled for each n from the generated terms.
 
-The generated equations (:func:`granlib.derivation.derive_chain`,
-``granlib/_generated_chain.py``) read
+The generated equations (:func:`granlib.symbolic.derivation.derive_chain`,
+``granlib/symbolic/_generated_chain.py``) read
 
 .. math::
 
@@ -33,13 +33,13 @@ from typing import NamedTuple
 import numpy as np
 from numba.extending import register_jitable
 
-from . import _generated_chain as gen_chain
 from . import forces
 from .compile_cache import jit
+from .symbolic import _generated_chain as gen_chain
 
 __all__ = ["kernels", "Kernels", "terms_size", "chain_terms", "MAX_LINKS"]
 
-#: The most links the generated terms cover (granlib.codegen generates n = 1 ... MAX_LINKS;
+#: The most links the generated terms cover (granlib.symbolic.codegen generates n = 1 ... MAX_LINKS;
 #: read from the generated module, so that no sympy is imported to run a chain).
 MAX_LINKS = max(n for n in range(1, 100) if hasattr(gen_chain, f"chain{n}_terms"))
 
@@ -147,7 +147,7 @@ def kernels(n: int) -> Kernels:
     """The compiled :class:`Kernels` of a chain of ``n`` links (compiled on first use)."""
     generated = chain_terms(n)
     nn = n * n
-    # offsets into the generated outputs (granlib.codegen.chain_source)
+    # offsets into the generated outputs (granlib.symbolic.codegen.chain_source)
     of, ojx, ojz = nn, nn + n, nn + 2 * n
     ojd = nn + 3 * n            # Jdot_x, Jdot_z
     oz = nn + 3 * n + 2         # z_tip (then L_E)

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import cumulative_simpson
 
-from . import _generated as gen
 from . import forces
 from .params import ParameterError, check_count, check_positive
+from .symbolic import _generated as gen
 
 __all__ = ["EnergyAudit", "TERMS", "audit_single", "audit_double", "audit_chain"]
 

@@ -17,13 +17,13 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from . import _generated as gen
 from . import forces
-from .codegen import plain_symbols
-from .derivation import derive_single, t
 from .integrators import RK4_TABLEAU, event
 from .params import SinglePendulum
 from .single import PAPER_PHASES, PAPER_RATE_ZERO
+from .symbolic import _generated as gen
+from .symbolic.codegen import plain_symbols
+from .symbolic.derivation import derive_single, t
 
 __all__ = ["READINGS", "TABLEAUX", "stopping_time_under", "double_stopping_time_with"]
 

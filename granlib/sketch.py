@@ -1,9 +1,9 @@
 """Sketches of the two mechanisms (matplotlib), drawn from granlib's own kinematics.
 
 Nothing is re-typed here: the positions of the centre of mass, the joint ``A`` and the point
-``E`` are the vectors of :mod:`granlib.derivation` (turned into numbers with
+``E`` are the vectors of :mod:`granlib.symbolic.derivation` (turned into numbers with
 ``sympy.lambdify``), the tip depth ``z_T`` and the distance ``L_E`` are those of the generated
-kernels (``granlib._generated``, the functions the integrators call).  The tip ``T`` is
+kernels (``granlib.symbolic._generated``, the functions the integrators call).  The tip ``T`` is
 the end of the last link, twice the way from its upper end to its centre of mass.
 
 Axes as in the paper's Fig. 1 and 2: x to the right, z **downward** (the plot's vertical
@@ -20,9 +20,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
-from . import _generated as gen
-from .derivation import derive_double, derive_single
 from .params import DoublePendulum, SinglePendulum
+from .symbolic import _generated as gen
+from .symbolic.derivation import derive_double, derive_single
 
 __all__ = ["single_points", "double_points", "sketch_single", "sketch_double", "chain_points",
            "sketch_chain"]

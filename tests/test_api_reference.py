@@ -24,13 +24,14 @@ ROOT = Path(__file__).resolve().parents[1]
 API = ROOT / "book" / "api"
 HTML = Path(os.environ.get("GRANLIB_BOOK_HTML") or ROOT / "_build" / "html")
 REQUIRED = os.environ.get("GRANLIB_BUILT_TEST", "") not in ("", "0")
-AUTOMODULE = re.compile(r"^\.\. automodule:: (granlib(?:\.\w+)?)\s*$", re.M)
+AUTOMODULE = re.compile(r"^\.\. automodule:: (granlib(?:\.\w+)*)\s*$", re.M)
 
 
 def public_modules() -> list[str]:
-    """granlib's modules a user imports: every one but the generated code and ``__main__``."""
-    return sorted(f"granlib.{m.name}" for m in pkgutil.iter_modules(granlib.__path__)
-                  if not m.name.startswith("_"))
+    """granlib's modules a user imports, in its subpackages too (and the subpackages
+    themselves): every one but the generated code and ``__main__`` (a name starting with _)."""
+    return sorted(m.name for m in pkgutil.walk_packages(granlib.__path__, "granlib.")
+                  if not any(part.startswith("_") for part in m.name.split(".")))
 
 
 def documented_modules() -> dict[str, str]:
@@ -59,6 +60,14 @@ def test_every_reference_page_in_the_toc():
 def test_automodule_pattern_finds_sections():
     text = "```{eval-rst}\n.. automodule:: granlib.forces\n   :members:\n```\n"
     assert AUTOMODULE.findall(text) == ["granlib.forces"]
+    text = text.replace("granlib.forces", "granlib.symbolic.codegen")
+    assert AUTOMODULE.findall(text) == ["granlib.symbolic.codegen"]
+
+
+def test_public_modules_reach_into_subpackages():
+    found = public_modules()
+    assert {"granlib.symbolic", "granlib.symbolic.derivation", "granlib.forces"} <= set(found)
+    assert not any("._" in m for m in found), found
 
 
 # -- in the built book -----------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""The n-link chain's derivation and its generated numerics (granlib/_generated_chain.py).
+"""The n-link chain's derivation and its generated numerics (granlib/symbolic/_generated_chain.py).
 
 * The committed module is exactly what the derivation generates (no formula typed twice).
 * For n = 1 and 2 the chain is the paper's single and double pendulum: its generated mass
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from granlib import _generated as gen
-from granlib import _generated_chain as chain_gen
-from granlib.codegen import CHAIN_TARGET, MAX_LINKS, generate_chain
+from granlib.symbolic import _generated as gen
+from granlib.symbolic import _generated_chain as chain_gen
+from granlib.symbolic.codegen import CHAIN_TARGET, MAX_LINKS, generate_chain
 
 RNG = np.random.default_rng(20261214)
 
@@ -171,7 +171,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_joint_depths_are_the_joi
 
 def test_chain_equations_read_as_lagrange_with_the_generalised_force():
     # d/dt dT/dq' - dT/dq + dV/dq = J_E^T F, with J_E = dV_E/dq' (two links, symbolically)
-    from granlib.derivation import derive_chain, t
+    from granlib.symbolic.derivation import derive_chain, t
 
     d = derive_chain(2)
     dq = [qi.diff(t) for qi in d.q]

@@ -84,7 +84,7 @@ def test_rigid_impact_moves_the_tip_at_the_given_speed(family, n):
 def test_joint_positions_are_the_derivations_joints():
     import sympy as sp
 
-    from granlib.derivation import derive_chain
+    from granlib.symbolic.derivation import derive_chain
 
     n = 3
     d = derive_chain(n)

@@ -82,7 +82,8 @@ def test_every_module_of_compiled_code_is_in_the_key():
                           timeout=900, check=True)
     reached = {Path(f).resolve().relative_to(PACKAGE).as_posix()
                for f in json.loads(done.stdout.splitlines()[-1])}
-    assert {"forces.py", "_generated.py", "_generated_chain.py", "dopri.py"} <= reached
+    assert {"forces.py", "symbolic/_generated.py", "symbolic/_generated_chain.py",
+            "dopri.py"} <= reached
     missing = reached - set(granlib.compiled_modules())
     assert not missing, f"compiled code reaches modules the cache key leaves out: {missing}"
 
@@ -125,7 +126,8 @@ def test_edits_outside_compiled_code_keep_the_folder(copy):
     assert granlib.numba_cache_key(copy) == key
 
 
-@pytest.mark.parametrize("module", ["forces.py", "_generated.py", "_generated_chain.py",
+@pytest.mark.parametrize("module", ["forces.py", "symbolic/_generated.py",
+                                    "symbolic/_generated_chain.py",
                                     "events.py", "dopri.py", "single.py", "chain.py"])
 def test_an_edit_of_a_compiled_module_changes_the_folder(copy, module):
     key = granlib.numba_cache_key(copy)

@@ -1,4 +1,4 @@
-"""Tests of granlib/derivation.py and granlib/codegen.py."""
+"""Tests of granlib/symbolic/derivation.py and granlib/symbolic/codegen.py."""
 
 import math
 
@@ -7,9 +7,9 @@ import pytest
 import sympy as sp
 import sympy.physics.mechanics as me
 
-from granlib import _generated as gen
-from granlib.codegen import TARGET, generate
-from granlib.derivation import derive_single, t
+from granlib.symbolic import _generated as gen
+from granlib.symbolic.codegen import TARGET, generate
+from granlib.symbolic.derivation import derive_single, t
 
 
 def test_generated_module_is_up_to_date():
@@ -62,7 +62,7 @@ def test_generated_single_levers_equal_moments_of_the_force(q):
 
 
 def test_compact_display_form():
-    from granlib.derivation import compact
+    from granlib.symbolic.derivation import compact
 
     d = derive_single()
     shown = compact(d.V_E[0] + d.q.diff(t, 2), {d.q: "q"})

@@ -13,12 +13,12 @@ import pytest
 import sympy as sp
 import sympy.physics.mechanics as me
 
-from granlib import _generated as gen
 from granlib import double as D
 from granlib import forces
-from granlib.derivation import derive_double, linear_form, t
 from granlib.params import DoublePendulum, ParameterError
 from granlib.reference import DOUBLE_FRAMES, DOUBLE_STOPPING_TIMES
+from granlib.symbolic import _generated as gen
+from granlib.symbolic.derivation import derive_double, linear_form, t
 
 MODEL = DoublePendulum()
 Q10, Q20 = math.radians(75.0), math.radians(45.0)

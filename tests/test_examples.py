@@ -11,8 +11,8 @@ import pytest
 
 import granlib
 
-MODULES = sorted(f"granlib.{m.name}" for m in pkgutil.iter_modules(granlib.__path__)
-                 if not m.name.startswith("_"))
+MODULES = sorted(m.name for m in pkgutil.walk_packages(granlib.__path__, "granlib.")
+                 if not any(part.startswith("_") for part in m.name.split(".")))
 
 #: The entry points a reader meets first: each must show an example.
 WITH_EXAMPLES = {

@@ -25,12 +25,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from granlib import _generated as gen
 from granlib import explore, forces
 from granlib.double import simulate_double
 from granlib.double import validate_impact as validate_double_impact
 from granlib.params import DoublePendulum, ParameterError
 from granlib.single import simulate_single
+from granlib.symbolic import _generated as gen
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "explore.ipynb"

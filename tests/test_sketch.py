@@ -1,8 +1,9 @@
 """The mechanism sketches: they draw, and what they draw is where granlib's kinematics put it.
 
-The points come from the symbolic positions of :mod:`granlib.derivation`; the depth z_T and the
-distance L_E come from the generated kernels.  The two are independent code paths (lambdified
-vectors against generated scalars), so agreement is a real check of the sketch's geometry.
+The points come from the symbolic positions of :mod:`granlib.symbolic.derivation`; the depth
+z_T and the distance L_E come from the generated kernels.  The two are independent code paths
+(lambdified vectors against generated scalars), so agreement is a real check of the sketch's
+geometry.
 """
 
 from __future__ import annotations

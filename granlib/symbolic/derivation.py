@@ -2,8 +2,8 @@ r"""Symbolic derivation of both models (sympy), step by step as in the paper.
 
 Each function rebuilds one model from its position vectors and cross products and returns
 every intermediate quantity, so a notebook can display each step.  The numerical code is
-generated from these expressions by :mod:`granlib.codegen` (into ``granlib/_generated.py``);
-nothing derived here is typed a second time.
+generated from these expressions by :mod:`granlib.symbolic.codegen` (into
+``granlib/symbolic/_generated.py``); nothing derived here is typed a second time.
 
 Conventions (the paper's Fig. 1 and 2): x horizontal to the right, z vertical and positive
 *downward*, y normal to the plane of motion; link angles are measured from the z axis, so a
