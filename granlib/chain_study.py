@@ -39,8 +39,8 @@ from .params import (
     ParameterError,
     check_count,
 )
+from .runtime.workers import map_in_order
 from .symbolic.codegen import MAX_LINKS
-from .workers import map_in_order
 
 __all__ = ["FAMILIES", "MAX_TIP_SPEED", "impact_shape", "study_chain", "joint_positions",
            "rigid_impact_rates", "force_along", "run_case", "run_cases", "check_parameters",
@@ -218,8 +218,9 @@ def run_cases(cases, jobs: int = 2) -> list:
     if jobs == 1 or len(cases) < 2:
         return [run_case(c) for c in cases]
     _warm_up()
-    # forked workers (granlib.workers) inherit the parent's compiled kernels; the costly cases
-    # (the longer chains held until t_max) go first so that the two workers finish together
+    # forked workers (granlib.runtime.workers) inherit the parent's compiled kernels; the
+    # costly cases (the longer chains held until t_max) go first so that the two workers
+    # finish together
     order = sorted(range(len(cases)), key=lambda i: (-cases[i]["n"], cases[i]["family"]))
     done = map_in_order(run_case, [cases[i] for i in order], jobs)
     out = [None] * len(cases)

@@ -8,8 +8,8 @@ input ends with exit code 2 and one line on stderr naming the parameter and its 
 Signals.  A compiled loop cannot be interrupted from inside: a signal is handled when the
 compiled call returns.  So a run that can last (``reproduce``, ``sweep``, ``uq``, a fixed-step
 run of many steps, an until-rest run with a long ``--t-max``) runs on a worker process
-(:class:`granlib.workers.WorkerPool`) that the signal handler kills at once, even ``sweep --jobs
-1``.  A ``single``, ``double`` or ``chain`` run predicted (``predicted_seconds``) to
+(:class:`granlib.runtime.workers.WorkerPool`) that the signal handler kills at once, even
+``sweep --jobs 1``.  A ``single``, ``double`` or ``chain`` run predicted (``predicted_seconds``) to
 compute for at most ``IN_PROCESS_SECONDS`` runs in this process: every ``--method
 events`` run (an until-rest one up to five times the default ``--t-max``) and the single
 pendulum's Euler at its default step.  That saves the worker's start (about a second: a new
@@ -36,7 +36,7 @@ _SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 def _on_signal(signum, _frame):
     """Kill the workers, remove a temporary file, say so in one line, exit 128 + signum."""
     sweep = sys.modules.get("granlib.sweep")  # not imported yet: no file
-    workers = sys.modules.get("granlib.workers")  # not imported yet: no worker
+    workers = sys.modules.get("granlib.runtime.workers")  # not imported yet: no worker
     written = []
     try:
         getattr(workers, "kill_workers", lambda: None)()
@@ -98,8 +98,8 @@ from .cases import (  # noqa: E402
     is_fixed_step,
     validate_case,
 )
-from .cluster import ClusterError  # noqa: E402
 from .params import ParameterError  # noqa: E402
+from .runtime.cluster import ClusterError  # noqa: E402
 
 __all__ = ["main", "build_parser"]
 
@@ -417,7 +417,7 @@ def _run_uq(args):
         _target(args.csv)
     runs = n_base * (len(facs) + 2)
     if args.scheduler is not None:
-        from .cluster import check_address
+        from .runtime.cluster import check_address
 
         args.scheduler = check_address(args.scheduler)
     else:
@@ -635,7 +635,7 @@ class _Failure(Exception):
 
 def _in_worker(func, arg):
     """``func(arg)`` computed on a worker process that a signal can kill at once."""
-    from .workers import WorkerPool
+    from .runtime.workers import WorkerPool
 
     with WorkerPool(1) as pool:
         for _, ok, value in pool.imap(func, [arg]):
@@ -712,7 +712,7 @@ def _run_sweep(args):
     valid = [c for c, r in zip(cases, reasons, strict=True) if r is None]
     seconds = estimate_seconds(kind, valid, args.method, jobs, args.until_rest)
     if args.scheduler is not None:
-        from .cluster import check_address
+        from .runtime.cluster import check_address
 
         args.scheduler = check_address(args.scheduler)
         seconds = 0.0  # the cluster's size is not known here: no estimate, no --yes

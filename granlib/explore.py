@@ -41,11 +41,11 @@ from .double import simulate_double
 from .double import validate_impact as validate_double_impact
 from .integrators import JOINT_IN_BED
 from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
+from .runtime.workers import map_in_order
 from .single import simulate_single
 from .single import validate_impact as validate_single_impact
 from .symbolic.codegen import double_joint_depth, plain_symbols
 from .symbolic.derivation import derive_double, derive_single, linear_form, t
-from .workers import map_in_order
 
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
            "pack_curves", "unpack_curves",
@@ -130,7 +130,7 @@ def axis_values(start: float, stop: float, count: int) -> np.ndarray:
 
 
 def _map(function, cases, jobs):
-    # forked workers (granlib.workers): they inherit the compiled kernels of the parent
+    # forked workers (granlib.runtime.workers): they inherit the compiled kernels of the parent
     jobs = check_count("jobs", jobs, 1, max(1, os.cpu_count() or 1))
     return map_in_order(function, cases, jobs, chunk=max(1, len(cases) // (8 * jobs)))
 

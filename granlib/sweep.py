@@ -24,11 +24,12 @@ some case (``dq10``, ``dq20`` pairs that move the tip out of the bed) becomes a 
 case whose computation raises (a defect of granlib) becomes a row with ``status`` =
 :data:`FAILED` and the exception in ``message``; the other rows are kept.
 
-Processes.  The cases run on the spawned worker processes of :class:`granlib.workers.WorkerPool`
-(re-exported here): a worker ignores SIGINT from its first instruction (the parent decides),
-dies with its parent and can be killed at once, even inside a compiled loop, which a thread in
-the same process cannot be.  :func:`~granlib.workers.kill_workers` and
-:func:`remove_temp_files` are what the command line's signal handler calls.
+Processes.  The cases run on the spawned worker processes of
+:class:`granlib.runtime.workers.WorkerPool` (re-exported here): a worker ignores SIGINT from
+its first instruction (the parent decides), dies with its parent and can be killed at once,
+even inside a compiled loop, which a thread in the same process cannot be.
+:func:`~granlib.runtime.workers.kill_workers` and :func:`remove_temp_files` are what the
+command line's signal handler calls.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask
@@ -72,8 +73,8 @@ from .cases import (
 )
 from .params import ParameterError, check_count, check_flag, check_number
 
-# the pool's names as this module always exported them (granlib.workers documents them)
-from .workers import WorkerDied, WorkerPool, kill_workers, signals_held  # noqa: F401
+# the pool's names as this module always exported them (granlib.runtime.workers documents them)
+from .runtime.workers import WorkerDied, WorkerPool, kill_workers, signals_held  # noqa: F401
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "remove_temp_files", "PROGRESS_MODES",
@@ -828,16 +829,17 @@ class _Progress:
 def _run_jobs(work, jobs, progress, isolate=False, scheduler=None):
     """Rows (summaries) of the cases in ``work``, in order, on ``jobs`` processes (in this
     process when ``jobs`` is 1, or the cases are few, unless ``isolate``), or on the Dask
-    cluster whose scheduler is at ``scheduler`` (:mod:`granlib.cluster`)."""
+    cluster whose scheduler is at ``scheduler`` (:mod:`granlib.runtime.cluster`)."""
     if not work:
         return []
     bar = _Progress(len(work), progress)
     results = [None] * len(work)
     try:
         if scheduler is not None:
-            from .cluster import run_on_cluster
+            from .cases import model_version
+            from .runtime.cluster import run_on_cluster
 
-            results = run_on_cluster(scheduler, _row, work, bar.update)
+            results = run_on_cluster(scheduler, _row, work, bar.update, model_version)
         elif not isolate and (jobs == 1 or len(work) < 4):  # not worth starting processes
             for i, w in enumerate(work):
                 results[i] = _row(w)
@@ -899,7 +901,7 @@ def run_sweep(kind: str, axes: dict, out: Path, method: str = "events",
     otherwise), False or None (the same as True).  ``isolate`` runs even ``jobs=1`` on a worker
     process (the command line does, so that a signal can stop any case at once).
     ``scheduler``: the address of a Dask scheduler (``tcp://host:8786``) to run the cases on
-    its workers instead (:mod:`granlib.cluster`; the file is the same byte for byte).
+    its workers instead (:mod:`granlib.runtime.cluster`; the file is the same byte for byte).
     """
     cases, reasons = checked_grid(kind, axes, method, until_rest)
     return write_cases(kind, cases, reasons, out, method, until_rest, jobs, resume, progress,

@@ -162,7 +162,7 @@ def _silent_server(send=b""):
 
 
 #: The command line with the connection timeout cut to 2 s (the test need not wait 10 s).
-_QUICK = ("import sys; import granlib.cluster as c; c.CONNECT_TIMEOUT = 2.0; "
+_QUICK = ("import sys; import granlib.runtime.cluster as c; c.CONNECT_TIMEOUT = 2.0; "
           "from granlib.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
@@ -189,8 +189,8 @@ def test_a_server_that_is_silent_or_sends_garbage_is_one_line(tmp_path, command,
 
 @pytest.mark.parametrize("address", ["tls://127.0.0.1:65000", "inproc://127.0.0.1:1234"])
 def test_schemes_granlib_cannot_use_are_refused_at_once(address):
-    from granlib.cluster import check_address
     from granlib.params import ParameterError
+    from granlib.runtime.cluster import check_address
 
     with pytest.raises(ParameterError, match=f"tcp://HOST:PORT: {address[:3]}"):
         check_address(address)

@@ -1,4 +1,4 @@
-"""granlib.workers: the one pool behind the sweeps (spawned workers) and the notebooks'
+"""granlib.runtime.workers: the one pool behind the sweeps (spawned workers) and the notebooks'
 studies (forked workers, map_in_order)."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import procs
 import pytest
 
 from granlib.params import ParameterError
-from granlib.workers import WorkerDied, WorkerPool, map_in_order
+from granlib.runtime.workers import WorkerDied, WorkerPool, map_in_order
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
@@ -78,7 +78,7 @@ def test_an_interrupted_map_leaves_no_worker(tmp_path):
     script = tmp_path / "interrupt.py"
     script.write_text(textwrap.dedent("""
         import sys, time
-        from granlib.workers import map_in_order
+        from granlib.runtime.workers import map_in_order
 
         def slow(x):
             time.sleep(60)

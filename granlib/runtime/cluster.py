@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import re
 
-from .params import ParameterError
+from ..params import ParameterError
 
 __all__ = ["run_on_cluster", "check_address", "MAX_BATCH", "CONNECT_TIMEOUT",
            "WORKER_TIMEOUT", "ClusterError"]
@@ -115,7 +115,7 @@ def _probe(address):
         except BaseException as exc:  # whatever the bytes make the decoder raise
             outcome["error"] = exc
 
-    from .sweep import signals_held
+    from .workers import signals_held
 
     thread = threading.Thread(target=run, name="granlib-dask-probe", daemon=True)
     with signals_held():  # the process's signals stay the main thread's
@@ -167,11 +167,9 @@ def _lost(client, exc) -> bool:
     return getattr(client, "status", "running") not in ("running", "newly-created")
 
 
-def _run_batch(func, start, items):
-    """On a worker: ``func`` on each item; the worker's model version comes back too."""
-    from .cases import model_version
-
-    return start, model_version(), [func(item) for item in items]
+def _run_batch(func, version, start, items):
+    """On a worker: ``func`` on each item; the worker's ``version()`` comes back too."""
+    return start, version(), [func(item) for item in items]
 
 
 def batch_size(cases: int, workers: int) -> int:
@@ -179,13 +177,16 @@ def batch_size(cases: int, workers: int) -> int:
     return max(1, min(MAX_BATCH, math.ceil(cases / (8 * max(1, workers)))))
 
 
-def run_on_cluster(address: str, func, work: list, done=None) -> list:
+def run_on_cluster(address: str, func, work: list, done=None, version=None) -> list:
     """``[func(w) for w in work]`` computed on the workers of the Dask scheduler at
     ``address``, in the order of ``work``; ``done()`` is called once per case finished (a
     progress bar's update).
 
     ``func`` must be importable on the workers (a module-level function of granlib) and
-    should not raise (``granlib.sweep._row`` turns an exception into a row).  Raises
+    should not raise (``granlib.sweep._row`` turns an exception into a row).  ``version``, an
+    importable function of no argument (the sweeps pass :func:`granlib.cases.model_version`),
+    is called here and on every worker, and a worker whose answer differs stops the run: its
+    rows would come from other model code.  None: no such check.  Raises
     :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, does not
     answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (``_probe``), has no
     worker or a worker runs another granlib model; :class:`ClusterError` when the scheduler
@@ -203,14 +204,13 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
     import dask
     from distributed.utils import TimeoutError as DaskTimeout
 
-    from .cases import model_version
-
-    version = model_version()
+    version = _no_version if version is None else version
+    mine = version()
     _check_listening(address)
     with _QuietDask():
         _probe(address)
         with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"}):
-            from .sweep import signals_held
+            from .workers import signals_held
 
             try:
                 with signals_held():  # its event-loop thread must not take the signals
@@ -219,10 +219,14 @@ def run_on_cluster(address: str, func, work: list, done=None) -> list:
                 raise ParameterError(f"scheduler: cannot reach the Dask scheduler at "
                                      f"{address} ({type(exc).__name__}: {exc}); start one with "
                                      f"'dask scheduler' or check --scheduler") from None
-        return _run(client, address, func, work, done, version)
+        return _run(client, address, func, work, done, version, mine)
 
 
-def _run(client, address, func, work, done, version):
+def _no_version():
+    return None
+
+
+def _run(client, address, func, work, done, version, mine):
     """:func:`run_on_cluster`'s work on a connected ``client`` (closed at the end)."""
     from distributed import as_completed
     from distributed.utils import TimeoutError as DaskTimeout
@@ -236,7 +240,7 @@ def _run(client, address, func, work, done, version):
                                  f"{address}'") from None
         workers = len(client.scheduler_info().get("workers", {}))
         size = batch_size(len(work), workers)
-        futures = [client.submit(_run_batch, func, start, work[start:start + size],
+        futures = [client.submit(_run_batch, func, version, start, work[start:start + size],
                                  pure=False, retries=0)
                    for start in range(0, len(work), size)]
         results = [None] * len(work)
@@ -250,9 +254,9 @@ def _run(client, address, func, work, done, version):
                                        f"written") from None
                 raise RuntimeError(f"the Dask cluster could not compute a batch of cases "
                                    f"({type(exc).__name__}: {exc})") from None
-            if theirs != version:
+            if theirs != mine:
                 raise ParameterError(f"scheduler: a Dask worker runs granlib model {theirs}, "
-                                     f"this process {version}: install this granlib on every "
+                                     f"this process {mine}: install this granlib on every "
                                      f"worker and restart them")
             results[start:start + len(rows)] = rows
             if done is not None:

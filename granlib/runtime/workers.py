@@ -324,7 +324,7 @@ def map_in_order(function, items, jobs: int, start: str = "fork", chunk: int = 1
             else:
                 failures.append((index, value))
     if failures:
-        from .params import ParameterError
+        from ..params import ParameterError
 
         index, (kind, message) = min(failures)
         if kind == "ParameterError":  # bad input: the one line it always was
