@@ -1,4 +1,4 @@
-"""Benchmark of granlib.dopri (compiled DOP853 with events) against scipy's solve_ivp.
+"""Benchmark of granlib.solvers.dopri (compiled DOP853 with events) against scipy's solve_ivp.
 
 One regime of each model, integrated with events at rtol 1e-11, atol 1e-12 (granlib's
 ``events`` settings), the right-hand side granlib's own compiled one:
@@ -10,9 +10,9 @@ One regime of each model, integrated with events at rtol 1e-11, atol 1e-12 (gran
   q_i', and the extremes q_i' = 0, q_i'' = 0, dz_tip/dt = 0: 11 in all).
 
 Medians per call (after warm-up) of ``solve_ivp(..., method="DOP853", dense_output=True,
-events=...)``, of :func:`granlib.dopri.solve` and of the kernel :func:`granlib.dopri.integrate`
-alone.  Target: dopri >= 10x faster than solve_ivp per regime.
-Run: ``python benchmarks/bench_dopri.py``.
+events=...)``, of :func:`granlib.solvers.dopri.solve` and of the kernel
+:func:`granlib.solvers.dopri.integrate` alone.  Target: dopri >= 10x faster than solve_ivp per
+regime. Run: ``python benchmarks/bench_dopri.py``.
 """
 
 import math
@@ -22,9 +22,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from timing import median_time
 
-from granlib import dopri, double, single
-from granlib.integrators import SURFACE_TOL
+from granlib import double, single
 from granlib.params import DoublePendulum, SinglePendulum
+from granlib.solvers import dopri
+from granlib.solvers.integrators import SURFACE_TOL
 
 RTOL, ATOL = 1e-11, 1e-12
 

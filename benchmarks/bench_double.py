@@ -1,7 +1,7 @@
 """Benchmark of the double-pendulum methods (medians over repeats, after warm-up).
 
 Targets on the project's 2-core machine: ``events`` <= 6 ms per case (issue 14; its regimes
-integrated by the compiled DOP853 of granlib.dopri, and, for the comparison, by scipy's
+integrated by the compiled DOP853 of granlib.solvers.dopri, and, for the comparison, by scipy's
 solve_ivp as before); ``rk4`` at h = 1e-6 s (the paper's step, 4e5 - 5.4e5 steps) <= 0.3 s
 per case.
 Run: ``python benchmarks/bench_double.py``.

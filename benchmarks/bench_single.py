@@ -1,7 +1,7 @@
 """Benchmark of the single-pendulum methods (medians over repeats, after warm-up).
 
 Targets on the project's 2-core machine: ``events`` <= 2 ms per case (issue 14; its phases
-integrated by the compiled DOP853 of granlib.dopri, and, for the comparison, by scipy's
+integrated by the compiled DOP853 of granlib.solvers.dopri, and, for the comparison, by scipy's
 solve_ivp as before); ``euler`` at h = 1e-6 s (about 5e5 steps) <= 0.1 s per case.
 Run: ``python benchmarks/bench_single.py``.
 """

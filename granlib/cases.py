@@ -274,7 +274,7 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
     if until_rest and raw.get("final_status") is None:
         # the run ended before the stopping time (e.g. the tip left the bed): it never came to
         # rest, and says why, as the double pendulum does
-        from .integrators import REST_MESSAGES
+        from .solvers.integrators import REST_MESSAGES
 
         raw["final_status"] = REST_MESSAGES.get(result.status, result.message)
     keys = summary_keys(kind, method, until_rest)
@@ -515,7 +515,7 @@ def _run_chain(inputs, method, until_rest):
     raw.update(result.extras)
     raw = _plain(raw)
     if until_rest and raw.get("final_status") is None:
-        from .integrators import REST_MESSAGES
+        from .solvers.integrators import REST_MESSAGES
 
         raw["final_status"] = REST_MESSAGES.get(result.status, result.message)
     summary = {k: raw.get(k) for k in summary_keys("chain", method, until_rest)}

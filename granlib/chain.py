@@ -9,7 +9,7 @@ methods in their own modules:
 
 ``events`` (default)
     Exact, event-driven, with sliding and sticking regimes per velocity component of E
-    (:mod:`granlib.events`).  For one link, the single pendulum's own method
+    (:mod:`granlib.solvers.events`).  For one link, the single pendulum's own method
     (:func:`granlib.single.simulate_single`).
 ``euler``, ``heun``, ``rk4``
     Fixed step, Sign[V_E] at every stage (:mod:`granlib.fixed_step`), stopping at the first
@@ -35,20 +35,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import events
-from .compile_cache import jit
 from .dynamics import HEAD as _HEAD
 from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
-from .events import RegimeModel
 from .fixed_step import SCHEMES, runner
-from .integrators import (
-    JOINT_IN_BED,
-    REST_MESSAGES,
-    Phase,
-    PiecewiseSolution,
-    SimulationResult,
-    instability_tolerance,
-)
 from .params import (
     PHYSICAL_RANGE,
     ParameterError,
@@ -60,6 +49,17 @@ from .params import (
     check_range,
     check_run_options,
     check_sequence,
+)
+from .solvers import events
+from .solvers.compile_cache import jit
+from .solvers.events import RegimeModel
+from .solvers.integrators import (
+    JOINT_IN_BED,
+    REST_MESSAGES,
+    Phase,
+    PiecewiseSolution,
+    SimulationResult,
+    instability_tolerance,
 )
 
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
@@ -160,9 +160,9 @@ def joint_depths(y, p):
 
 
 def regime_terms(y, p, mode_x, mode_z):
-    """The regime terms of :mod:`granlib.events` at state ``y`` in the regime
+    """The regime terms of :mod:`granlib.solvers.events` at state ``y`` in the regime
     ``(mode_x, mode_z)`` (a mode of 0 holds that component of V_E at zero): offsets
-    :func:`granlib.events.layout` (n)."""
+    :func:`granlib.solvers.events.layout` (n)."""
     return _kernels(p).regime_terms(np.ascontiguousarray(y, dtype=float), p, float(mode_x),
                                     float(mode_z))
 
@@ -189,7 +189,8 @@ def mass_jacobian(y, p):
 @functools.cache
 def compiled_regime(n):
     """The regime's right-hand side and event function of an n-link chain for
-    :func:`granlib.dopri.solve` (:class:`granlib.events.RegimeModel`'s ``compiled``)."""
+    :func:`granlib.solvers.dopri.solve` (:class:`granlib.solvers.events.RegimeModel`'s
+    ``compiled``)."""
     k = kernels(n)
     # plain (register_jitable) functions only in the closures: see granlib.dynamics
     terms_of, tip_rate_of, depth_of = k.regime_terms_of, k.tip_rate_of, k.joint_depth_of
@@ -215,12 +216,12 @@ def compiled_regime(n):
 
 
 #: Whether ``events`` integrates its regimes with the compiled DOP853 of
-#: :mod:`granlib.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
+#: :mod:`granlib.solvers.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
 COMPILED_SOLVER = True
 
 
 def regime_model(p) -> RegimeModel:
-    """The chain (packed parameters ``p``) as :mod:`granlib.events` sees it."""
+    """The chain (packed parameters ``p``) as :mod:`granlib.solvers.events` sees it."""
     n = int(p[_N])
     k = kernels(n)
     return RegimeModel(n=n, regime_terms=k.regime_terms, regime_rhs=k.regime_rhs,
@@ -301,7 +302,7 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
     chain : Chain, optional
         The links and the bed; by default the paper's double pendulum.
     method : {"events", "euler", "heun", "rk4"}
-        ``events``: the exact event-driven method (:mod:`granlib.events`; for one link the
+        ``events``: the exact event-driven method (:mod:`granlib.solvers.events`; for one link the
         single pendulum's, :func:`granlib.single.simulate_single`).  ``euler``, ``heun``,
         ``rk4``: fixed step, Sign[V_E] at every stage; for one link only ``euler``, the
         paper's single-pendulum method with its two phases.
@@ -391,7 +392,7 @@ def stop_kind(y, p) -> str:
     """``"rest"`` if the static resistance can hold the whole chain still in the
     configuration of ``y`` (its rates set to zero), else ``"turning point"``.
 
-    The MLCP of :func:`granlib.events.mlcp` decides whether the tip is held; for three links
+    The MLCP of :func:`granlib.solvers.events.mlcp` decides whether the tip is held; for three links
     or more the links above a held tip must also be in equilibrium (no acceleration), which
     gravity generally denies them.
     """

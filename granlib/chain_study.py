@@ -31,7 +31,6 @@ import time
 import numpy as np
 
 from . import chain as chain_mod
-from . import events
 from .chain import Chain, simulate_chain
 from .params import (
     PHYSICAL_RANGE,
@@ -40,6 +39,7 @@ from .params import (
     check_count,
 )
 from .runtime.workers import map_in_order
+from .solvers import events
 from .symbolic.codegen import MAX_LINKS
 
 __all__ = ["FAMILIES", "MAX_TIP_SPEED", "impact_shape", "study_chain", "joint_positions",

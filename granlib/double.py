@@ -54,12 +54,19 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from . import events
 from . import kernels as K
-from .compile_cache import jit
-from .events import REGIME_NAMES, RegimeModel
 from .forces import immersed_volume
-from .integrators import (
+from .params import (
+    DoublePendulum,
+    ParameterError,
+    check_angle_deg,
+    check_number,
+    check_run_options,
+)
+from .solvers import events
+from .solvers.compile_cache import jit
+from .solvers.events import REGIME_NAMES, RegimeModel
+from .solvers.integrators import (
     ENERGY_CHECK_EVERY,
     JOINT_IN_BED,
     REST_MESSAGES,
@@ -70,13 +77,6 @@ from .integrators import (
     make_rk4_step,
     put_column,
     track_extremes,
-)
-from .params import (
-    DoublePendulum,
-    ParameterError,
-    check_angle_deg,
-    check_number,
-    check_run_options,
 )
 from .symbolic import _generated as gen
 
@@ -105,7 +105,7 @@ DQ_MAX = 1000.0
 RTOL, ATOL = events.RTOL, events.ATOL
 
 #: Whether ``events`` integrates its regimes with the compiled DOP853 of
-#: :mod:`granlib.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
+#: :mod:`granlib.solvers.dopri` (True) or with scipy's ``solve_ivp`` (False): the same method.
 COMPILED_SOLVER = True
 
 
@@ -290,7 +290,8 @@ def _joint_depth(y, p):
 
 @jit
 def _joint_depths(y, p):
-    """:func:`_joint_depth` as the one-entry array :class:`granlib.events.RegimeModel` takes."""
+    """:func:`_joint_depth` as the one-entry array :class:`granlib.solvers.events.RegimeModel`
+    takes."""
     out = np.empty(1)
     out[0] = _joint_depth(y, p)
     return out
@@ -322,8 +323,8 @@ rk4_step_reference = make_rk4_step(rhs_sign)
 def _rk4_step(q1, q2, dq1, dq2, h, p):
     """One classical RK4 step of the ``rhs_sign`` system on scalars.
 
-    The operations are those of :func:`granlib.integrators.make_rk4_step`, in the same order,
-    without its small temporary arrays (allocating them took 60 % of the run time).  Returns
+    The operations are those of :func:`granlib.solvers.integrators.make_rk4_step`, in the same
+    order, without its small temporary arrays (allocating them took 60 % of the run time).  Returns
     the new state and, for free, ``(z_tip, V_Ex, V_Ez)`` at the *initial* state (stage 1).
     """
     z, _, vx, vz = K.double_kinematics(q1, q2, dq1, dq2, p[_L1], p[_L2], p[_Q10], p[_Q20])
@@ -391,7 +392,7 @@ def _energy(y, p):
 
 
 def energy_tolerance(y0, p):
-    """:func:`granlib.integrators.instability_tolerance` for the chain struck at ``y0``."""
+    """:func:`granlib.solvers.integrators.instability_tolerance` for the chain struck at ``y0``."""
     return instability_tolerance(_energy(np.asarray(y0, dtype=float), p),
                                  _energy(np.zeros(4), p))
 
@@ -527,7 +528,7 @@ def _mass_jacobian(y, p):
 
 @jit
 def _regime_rhs_c(t, y, args, out):
-    # regime_rhs for granlib.dopri: args = p, mode_x, mode_z, threshold, surface
+    # regime_rhs for granlib.solvers.dopri: args = p, mode_x, mode_z, threshold, surface
     k = args.size
     r = regime_rhs(t, y, args, args[k - 4], args[k - 3])
     for i in range(4):
@@ -536,7 +537,7 @@ def _regime_rhs_c(t, y, args, out):
 
 @jit
 def _regime_events_c(t, y, args, out):
-    # every event of the regime for granlib.dopri (events.compiled_events_layout)
+    # every event of the regime for granlib.solvers.dopri (events.compiled_events_layout)
     k = args.size
     mx, mz = args[k - 4], args[k - 3]
     r = regime_terms(y, args, mx, mz)
@@ -544,7 +545,7 @@ def _regime_events_c(t, y, args, out):
 
 
 def regime_model(p) -> RegimeModel:
-    """The double pendulum (packed parameters ``p``) as :mod:`granlib.events` sees it."""
+    """The double pendulum (packed parameters ``p``) as :mod:`granlib.solvers.events` sees it."""
     return RegimeModel(n=2, regime_terms=regime_terms, regime_rhs=regime_rhs, kinematics=_kin3,
                        tip_rate=_tip_rate, mass_jacobian=_mass_jacobian,
                        length=float(p[_L1] + p[_L2]), joint_depths=_joint_depths,
@@ -557,7 +558,7 @@ def _bounds(r):
 
 
 def _mlcp(y, p, modes, zero):
-    """:func:`granlib.events.mlcp` for the double pendulum."""
+    """:func:`granlib.solvers.events.mlcp` for the double pendulum."""
     return events.mlcp(regime_model(p), y, p, modes, zero)
 
 

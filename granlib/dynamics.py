@@ -15,7 +15,7 @@ Cholesky (M is symmetric positive definite).
 
 :func:`kernels` compiles, once per n and cached on disk, the functions every method needs:
 the sign-law rate (the fixed-step methods), the regime terms and right-hand side of
-:mod:`granlib.events`, the kinematics of the tip and of E, the joints' depths and the
+:mod:`granlib.solvers.events`, the kinematics of the tip and of E, the joints' depths and the
 energies.  Each calls the generated ``chain{n}_terms`` directly, so that n is a compile-time
 constant and nothing is copied between them.
 
@@ -34,7 +34,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from . import forces
-from .compile_cache import jit
+from .solvers.compile_cache import jit
 from .symbolic import _generated_chain as gen_chain
 
 __all__ = ["kernels", "Kernels", "terms_size", "chain_terms", "MAX_LINKS"]
@@ -65,7 +65,7 @@ class Kernels(NamedTuple):
     work arrays (n, n), (n,)), returning ``(z_tip, deepest joint depth, mechanical energy)``
     at ``y`` -- a plain (register_jitable) function for compiled callers, as ``info_of``,
     ``joint_depth_of``, ``regime_terms_of`` and ``tip_rate_of``; ``regime_terms(y, p,
-    mode_x, mode_z)`` and ``regime_rhs(t, y, p, mode_x, mode_z)`` (:mod:`granlib.events`);
+    mode_x, mode_z)`` and ``regime_rhs(t, y, p, mode_x, mode_z)`` (:mod:`granlib.solvers.events`);
     ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
     ``tip_rate(y, p) -> dz_tip/dt``; ``state_info(y, p) -> (z_tip, deepest joint depth,
     energy)``; ``joint_depths(y, p)``; ``terms(y, p)``: the generated outputs as an array;

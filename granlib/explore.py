@@ -39,11 +39,11 @@ from sympy.printing.jscode import JavascriptCodePrinter
 from . import forces
 from .double import simulate_double
 from .double import validate_impact as validate_double_impact
-from .integrators import JOINT_IN_BED
 from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
 from .runtime.workers import map_in_order
 from .single import simulate_single
 from .single import validate_impact as validate_single_impact
+from .solvers.integrators import JOINT_IN_BED
 from .symbolic.codegen import double_joint_depth, plain_symbols
 from .symbolic.derivation import derive_double, derive_single, linear_form, t
 
@@ -409,7 +409,7 @@ def double_model_js(model: DoublePendulum | None = None) -> str:
         raise ParameterError("model must be a DoublePendulum record")
     c = model.coefficients
     defaults = inspect.signature(simulate_double).parameters
-    from .events import MLCP_TOL, VELOCITY_TOL
+    from .solvers.events import MLCP_TOL, VELOCITY_TOL
     params = {"m1": model.m1, "m2": model.m2, "L1": model.L1, "L2": model.L2, "d_c": model.d_c,
               "rho": model.rho, "g": model.g, "resistance": bool(model.resistance),
               "beta": c.beta, "eta_h": c.eta_h, "eta_vp": c.eta_v_plunge,
@@ -477,7 +477,7 @@ def single_model_js(model: SinglePendulum | None = None) -> str:
 
 
 def _surface_tol():
-    from .integrators import SURFACE_TOL
+    from .solvers.integrators import SURFACE_TOL
     return SURFACE_TOL
 
 

@@ -16,9 +16,9 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
-from .compile_cache import jit
 from .dynamics import kernels
-from .integrators import (
+from .solvers.compile_cache import jit
+from .solvers.integrators import (
     ENERGY_CHECK_EVERY,
     JOINT_IN_BED,
     put_column,

@@ -18,9 +18,9 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from . import forces
-from .integrators import RK4_TABLEAU, event
 from .params import SinglePendulum
 from .single import PAPER_PHASES, PAPER_RATE_ZERO
+from .solvers.integrators import RK4_TABLEAU, event
 from .symbolic import _generated as gen
 from .symbolic.codegen import plain_symbols
 from .symbolic.derivation import derive_single, t
@@ -128,8 +128,8 @@ TABLEAUX = {
 
 
 def _make_tableau_run():
-    from .compile_cache import jit
     from .double import rhs_sign
+    from .solvers.compile_cache import jit
 
     @jit
     def run(y0, h, t_max, p, threshold, A, b):

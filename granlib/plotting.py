@@ -189,7 +189,7 @@ def stop_outcome(result) -> str:
     """What ended a run, in words: ``"stopped (turning point)"``, ``"stopped (rest)"``, or the
     status message (``"the tip left the bed before the stopping criterion"`` ...).
 
-    ``result`` is a :class:`~granlib.integrators.SimulationResult` or a ``--json`` summary.
+    ``result`` is a :class:`~granlib.solvers.integrators.SimulationResult` or a ``--json`` summary.
     """
     if _get(result, "status") == 0:
         kind = _extras(result).get("stop_kind")

@@ -30,8 +30,20 @@ import numpy as np
 
 from . import forces
 from . import kernels as K
-from .compile_cache import jit
-from .integrators import (
+from .params import (
+    MAX_SWITCHES,
+    ParameterError,
+    SinglePendulum,
+    check_angle_deg,
+    check_count,
+    check_flag,
+    check_number,
+    check_positive,
+    check_record_every,
+    check_step,
+)
+from .solvers.compile_cache import jit
+from .solvers.integrators import (
     ENERGY_CHECK_EVERY,
     REST_MESSAGES,
     SURFACE_TOL,
@@ -48,19 +60,7 @@ from .integrators import (
     track_extremes,
     trimmed,
 )
-from .integrators import event as _event
-from .params import (
-    MAX_SWITCHES,
-    ParameterError,
-    SinglePendulum,
-    check_angle_deg,
-    check_count,
-    check_flag,
-    check_number,
-    check_positive,
-    check_record_every,
-    check_step,
-)
+from .solvers.integrators import event as _event
 
 __all__ = ["pack", "rhs", "simulate_single", "tip_state", "resistance_along", "METHODS",
            "PAPER_PHASES", "COMPILED_SOLVER"]
@@ -130,7 +130,7 @@ def _energy(y, p):
 
 
 def energy_tolerance(y0, p):
-    """:func:`granlib.integrators.instability_tolerance` for the rod struck at ``y0``."""
+    """:func:`granlib.solvers.integrators.instability_tolerance` for the rod struck at ``y0``."""
     return instability_tolerance(_energy(np.asarray(y0, dtype=float), p),
                                  _energy(np.zeros(2), p))
 
@@ -230,7 +230,7 @@ def _factor_signs(sgn_x, sgn_z):
 
 
 def _sign_checks(sgn_x, sgn_z):
-    """:func:`granlib.integrators.missed_crossing` checks that a state keeps q' and q on the
+    """:func:`granlib.solvers.integrators.missed_crossing` checks that a state keeps q' and q on the
     sides the frozen signs of V_E assume."""
     s_rate, s_angle = _factor_signs(sgn_x, sgn_z)
     return [(lambda y: s_rate * y[1], "q' = 0"), (lambda y: s_angle * y[0], "q = 0")]
@@ -244,10 +244,10 @@ def _events_phase(y0, t0, t_max, p, sgn_x, sgn_z, fun=None):
     Each factor is its own event.  On their product a single event would miss the two roots of
     a rod that passes the vertical slowly and turns back within one solver step -- the phase
     would then run on with the wrong force law -- so a scan of the dense output
-    (:func:`granlib.integrators.missed_crossing`) also checks both factors, and the height of
-    the tip, between the solver's steps.
+    (:func:`granlib.solvers.integrators.missed_crossing`) also checks both factors, and the height
+    of the tip, between the solver's steps.
 
-    ``fun`` is the run's :class:`~granlib.integrators.CountedRHS` (its evaluation budget is
+    ``fun`` is the run's :class:`~granlib.solvers.integrators.CountedRHS` (its evaluation budget is
     shared by all phases); status 4 (budget used up) or 6 (solver failure) ends the phase where
     it began.  A non-terminal event marks where q' is extreme (q'' = 0); z_tip is extreme where
     dz_tip/dt = -L sin(q) q' vanishes, i.e. at the phase's own ends, so the summaries are exact
@@ -290,14 +290,14 @@ def _events_phase(y0, t0, t_max, p, sgn_x, sgn_z, fun=None):
     return (1 if reason is None else 0), t_end, _on_boundary(y_end, reason), sol, reason
 
 
-#: Whether ``events`` integrates its phases with the compiled DOP853 of :mod:`granlib.dopri`
+#: Whether ``events`` integrates its phases with the compiled DOP853 of :mod:`granlib.solvers.dopri`
 #: (True) or with scipy's ``solve_ivp`` (False): the same method.
 COMPILED_SOLVER = True
 
 
 @jit
 def _phase_rhs_c(t, y, args, out):
-    # rhs for granlib.dopri: args = p, sgn_x, sgn_z, surface
+    # rhs for granlib.solvers.dopri: args = p, sgn_x, sgn_z, surface
     k = args.size
     d = rhs(t, y, args, args[k - 3], args[k - 2])
     out[0] = d[0]
@@ -306,7 +306,7 @@ def _phase_rhs_c(t, y, args, out):
 
 @jit
 def _phase_events_c(t, y, args, out):
-    # the phase's events for granlib.dopri: q', q, the tip's height above the surface
+    # the phase's events for granlib.solvers.dopri: q', q, the tip's height above the surface
     # tolerance, and q'' (the extremum of q', non-terminal)
     k = args.size
     out[0] = y[1]
@@ -318,7 +318,7 @@ def _phase_events_c(t, y, args, out):
 def _compiled_phase(y0, t0, t_max, p, sgn_x, sgn_z, s_rate, s_angle, fun):
     """One phase by the compiled DOP853: ``(sol, failure, args)``, the evaluations counted on
     ``fun``'s budget (failure 4 when it is used up, 6 when the solver fails)."""
-    from .integrators import guarded_solve_compiled
+    from .solvers.integrators import guarded_solve_compiled
 
     args = np.concatenate([p, [sgn_x, sgn_z, SURFACE_TOL * p[_L]]])
     sol, failure, nfev = guarded_solve_compiled(
@@ -343,8 +343,8 @@ def _on_boundary(y, reason):
 
 def _missed(sol, t0, t_end, p, sgn_x, sgn_z, args=None):
     """A crossing that solve_ivp's events cannot see within one solver step
-    (:func:`granlib.integrators.missed_crossing`): the tip rising through the surface and back,
-    or q' or q leaving the side the phase's frozen signs assume and coming back.  Returns
+    (:func:`granlib.solvers.integrators.missed_crossing`): the tip rising through the surface and
+    back, or q' or q leaving the side the phase's frozen signs assume and coming back.  Returns
     ``(t, y, reason)`` or None."""
     checks = [(lambda y: _ztip(y, p), "leave")] + _sign_checks(sgn_x, sgn_z)
     if args is not None:

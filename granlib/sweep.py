@@ -387,7 +387,7 @@ def _check_row(kind, row, out_keys, extra):
     """Raise :class:`_BadCell` unless ``row`` (column -> cell) could have been written by a
     fresh run: numbers finite and written as granlib writes them, status and message
     consistent.  Returns the row's status."""
-    from .integrators import STATUS_MESSAGES
+    from .solvers.integrators import STATUS_MESSAGES
 
     def checked(col, check, *args):
         try:

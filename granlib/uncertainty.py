@@ -55,8 +55,8 @@ DEFAULT_RANGE = 0.3
 #: Largest relative range (a coefficient must stay positive).
 MAX_RANGE = 0.6
 #: Smallest relative range.  The stopping time is computed to a relative accuracy of about
-#: the solver's tolerance, 1e-11 (``granlib.events.RTOL``; events are then located to 4 eps).
-#: A range r moves it by about e * r, e the elasticity of the stopping time to the input,
+#: the solver's tolerance, 1e-11 (``granlib.solvers.events.RTOL``; events are then located to 4
+#: eps). A range r moves it by about e * r, e the elasticity of the stopping time to the input,
 #: which is 1e-3 to 1 for the coefficients of the paper's cases; for that spread to stand
 #: 100 times above the solver's error even at e = 1e-3, r must be at least 1e-6.  Below it
 #: the indices would apportion numerical error (at r = 1e-16 they are noise; at 1e-20,

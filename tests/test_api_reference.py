@@ -137,9 +137,9 @@ def homes(mod, name: str) -> list[str]:
 
 def test_homes_of_a_reexported_name():
     import granlib.double
-    import granlib.events
+    import granlib.solvers.events
 
-    assert "granlib.events" in homes(granlib.double, "REGIME_NAMES")
+    assert "granlib.solvers.events" in homes(granlib.double, "REGIME_NAMES")
     assert "granlib.double" not in homes(granlib.double, "REGIME_NAMES")
 
 

@@ -1,4 +1,5 @@
-"""Tests of the exact event-driven method for chains (granlib/events.py via granlib/chain.py).
+"""Tests of the exact event-driven method for chains (granlib/solvers/events.py via
+granlib/chain.py).
 
 * n = 2 is the double pendulum: the chain's ``events`` gives the double pendulum's stopping
   times within 1e-9 s and the same regimes, on the paper's cases and on a grid of impacts; a
@@ -35,9 +36,9 @@ from granlib.chain import (
     tip_rate,
 )
 from granlib.double import simulate_double
-from granlib.events import layout
 from granlib.params import DoublePendulum, ParameterError, SinglePendulum
 from granlib.single import simulate_single
+from granlib.solvers.events import layout
 
 PAPER_CHAIN = Chain()  # the paper's double pendulum: m = 1, 1 kg, L = 0.3, 0.5 m
 THREE = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))

@@ -83,7 +83,7 @@ def test_every_module_of_compiled_code_is_in_the_key():
     reached = {Path(f).resolve().relative_to(PACKAGE).as_posix()
                for f in json.loads(done.stdout.splitlines()[-1])}
     assert {"forces.py", "symbolic/_generated.py", "symbolic/_generated_chain.py",
-            "dopri.py"} <= reached
+            "solvers/dopri.py"} <= reached
     missing = reached - set(granlib.compiled_modules())
     assert not missing, f"compiled code reaches modules the cache key leaves out: {missing}"
 
@@ -128,7 +128,8 @@ def test_edits_outside_compiled_code_keep_the_folder(copy):
 
 @pytest.mark.parametrize("module", ["forces.py", "symbolic/_generated.py",
                                     "symbolic/_generated_chain.py",
-                                    "events.py", "dopri.py", "single.py", "chain.py"])
+                                    "solvers/events.py", "solvers/dopri.py", "single.py",
+                                    "chain.py"])
 def test_an_edit_of_a_compiled_module_changes_the_folder(copy, module):
     key = granlib.numba_cache_key(copy)
     (copy / module).write_text((copy / module).read_text() + "\n# edited\n")
@@ -137,27 +138,27 @@ def test_an_edit_of_a_compiled_module_changes_the_folder(copy, module):
 
 def test_the_scan_is_recursive_over_subpackages(copy):
     # issue 23 moves modules into subpackages: a compiled module there, and what it imports
-    (copy / "models").mkdir()
-    (copy / "models" / "__init__.py").write_text("")
-    (copy / "models" / "table.py").write_text("SCALE = 2.0\n")
-    (copy / "models" / "law.py").write_text(
+    (copy / "newlayer").mkdir()
+    (copy / "newlayer" / "__init__.py").write_text("")
+    (copy / "newlayer" / "table.py").write_text("SCALE = 2.0\n")
+    (copy / "newlayer" / "law.py").write_text(
         "from numba import njit\n\nfrom .table import SCALE\n\n\n@njit(cache=True)\n"
         "def law(x):\n    return SCALE * x\n\n\n"
         "def describe():\n    \"\"\"The law, a numba.njit function.\"\"\"\n"
         "    return 'law'  # not njit(...) itself\n\n# a comment that names numba.njit\n")
-    (copy / "models" / "user.py").write_text(
-        "from ..integrators import jit\nfrom granlib.models import law\n\n\n@jit\n"
+    (copy / "newlayer" / "user.py").write_text(
+        "from ..solvers.compile_cache import jit\nfrom granlib.newlayer import law\n\n\n@jit\n"
         "def twice(x):\n    return law.law(x)\n")
     # a module that calls compiled code from Python, or a function whose docstring or
     # comments name numba, is not compiled code
-    (copy / "models" / "plain.py").write_text(
+    (copy / "newlayer" / "plain.py").write_text(
         "from ..double import simulate_double\nfrom .law import describe\n")
     modules = granlib.compiled_modules(copy)
-    assert {"models/law.py", "models/table.py", "models/user.py"} <= set(modules)
-    assert "models/plain.py" not in modules
+    assert {"newlayer/law.py", "newlayer/table.py", "newlayer/user.py"} <= set(modules)
+    assert "newlayer/plain.py" not in modules
     assert "cli.py" not in modules and "sweep.py" not in modules
     key = granlib.numba_cache_key(copy)
-    (copy / "models" / "table.py").write_text("SCALE = 3.0\n")
+    (copy / "newlayer" / "table.py").write_text("SCALE = 3.0\n")
     assert granlib.numba_cache_key(copy) != key
 
 

@@ -1,4 +1,4 @@
-"""The event-driven methods on the compiled DOP853 (granlib/dopri.py) against scipy's
+"""The event-driven methods on the compiled DOP853 (granlib/solvers/dopri.py) against scipy's
 solve_ivp: the same method, so the same regimes, statuses and stopping times (within 1e-9 s;
 measured: <= 6.2e-15 s over 78 double-pendulum and 173 single-pendulum cases, 4.9e-14 s over
 22 chains) -- over grids of impacts that include the single pendulum's band of impacts that

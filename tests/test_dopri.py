@@ -1,4 +1,4 @@
-"""granlib.dopri (compiled DOP853 with events) against scipy's solve_ivp(method="DOP853").
+"""granlib.solvers.dopri (compiled DOP853 with events) against scipy's solve_ivp(method="DOP853").
 
 Two comparisons:
 
@@ -29,9 +29,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from granlib import dopri, single
-from granlib.integrators import SURFACE_TOL
+from granlib import single
 from granlib.params import SinglePendulum
+from granlib.solvers import dopri
+from granlib.solvers.integrators import SURFACE_TOL
 
 TOLERANCES = [(1e-11, 1e-12), (1e-6, 1e-8)]
 

@@ -13,7 +13,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "granlib"
 
 #: subpackage -> the granlib packages its modules may import (besides itself).
-ALLOWED = {"symbolic": set(), "runtime": {"params"}}
+ALLOWED = {"symbolic": set(), "runtime": {"params"}, "solvers": set()}
 
 
 def granlib_imports(path: Path, package: str) -> set:

@@ -1,10 +1,10 @@
-"""The compiled switch problem (granlib.events.mlcp_modes) against the problem as stated.
+"""The compiled switch problem (granlib.solvers.events.mlcp_modes) against the problem as stated.
 
 At a switch the engine picks, for each velocity component of E that is zero, one of: moving
 in + against the lower static bound, moving in - against the upper one, or held by a force
-within the bounds (the box-constrained mixed LCP of :func:`granlib.events.mlcp`).  The compiled
-version solves the 1 x 1 and 2 x 2 systems in closed form; the oracle below states the problem
-with numpy's linear algebra, choice by choice, and both must pick the same modes.
+within the bounds (the box-constrained mixed LCP of :func:`granlib.solvers.events.mlcp`).  The
+compiled version solves the 1 x 1 and 2 x 2 systems in closed form; the oracle below states the
+problem with numpy's linear algebra, choice by choice, and both must pick the same modes.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from granlib.events import MLCP_TOL, layout, mlcp_modes
+from granlib.solvers.events import MLCP_TOL, layout, mlcp_modes
 
 N = 2
 LAY = layout(N)

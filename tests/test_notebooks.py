@@ -315,7 +315,7 @@ def test_model_notebook_runs_and_reports_every_status(tmp_path, name, parameters
             assert t == pytest.approx(r.stopping_time, abs=GLUE_TOL)
     # the outputs say how every run that did not stop ended, in granlib's words, and the
     # checked line says it for the chosen method
-    from granlib.integrators import STATUS_MESSAGES
+    from granlib.solvers.integrators import STATUS_MESSAGES
 
     text = _text_outputs(nb)
     missing = [STATUS_MESSAGES[s] for s in seen - {0} if STATUS_MESSAGES[s] not in text]

@@ -23,7 +23,6 @@ from granlib import chapter_params, sweep
 from granlib.cases import run_case
 from granlib.cli import main
 from granlib.double import simulate_double
-from granlib.integrators import REST_MESSAGES, STATUS_MESSAGES
 from granlib.params import (
     MAX_FIXED_STEPS,
     DoublePendulum,
@@ -32,6 +31,7 @@ from granlib.params import (
     SinglePendulum,
 )
 from granlib.single import simulate_single
+from granlib.solvers.integrators import REST_MESSAGES, STATUS_MESSAGES
 
 NAN, INF = math.nan, math.inf
 

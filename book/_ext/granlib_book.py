@@ -328,13 +328,13 @@ def _table(headers, rows, widths, code=(), classes=()) -> nodes.table:
 
 class RunStatuses(SphinxDirective):
     """The statuses of a run and their messages, read from granlib (one source): the
-    paper's stop (``granlib.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the end
+    paper's stop (``granlib.solvers.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the end
     of a run followed to rest (``REST_MESSAGES``)."""
 
     option_spec = {"table": lambda text: text.strip()}
 
     def run(self):
-        from granlib import integrators
+        from granlib.solvers import integrators
 
         which = self.options.get("table", "stop")
         messages = {"stop": integrators.STATUS_MESSAGES,

@@ -9,7 +9,7 @@
  * with the resistance of Eq. (1)-(4), integrated with classical RK4 at a fixed step in each of
  * the paper's two phases, the end of each phase located by re-stepping from the last step
  * (regula falsi on the step size).  Double pendulum: any impact case too, at any impact
- * angles and rates of the sliders' range -- granlib.events.run_regimes' event-driven regimes
+ * angles and rates of the sliders' range -- granlib.solvers.events.run_regimes' event-driven regimes
  * (free, sliding, stick; the MLCP at each switch), each regime's right-hand side integrated
  * here with RK4 at a fixed step and each end located by re-stepping.  On a point of the
  * build's grid, granlib's exact solution (computed by the build) is drawn under the page's
@@ -169,7 +169,7 @@
   }
 
   // ---------------------------------------------------------------------------------------
-  // the double pendulum, simulated in the page: granlib.events.run_regimes (the exact,
+  // the double pendulum, simulated in the page: granlib.solvers.events.run_regimes (the exact,
   // event-driven regimes free / sliding / stick, the MLCP at each switch) with the regime's
   // right-hand side integrated by RK4 at a fixed step and each end located by re-stepping
   // ---------------------------------------------------------------------------------------
@@ -250,7 +250,7 @@
     return solve2(A[0][0], A[0][1], A[1][0], A[1][1], r[0], r[1]);
   }
 
-  /** granlib.events.mlcp: the new modes of the components in `zero` (velocity 0 at y). */
+  /** granlib.solvers.events.mlcp: the new modes of the components in `zero` (velocity 0 at y). */
   function mlcp(y, q10, q20, modes, zero) {
     zero = zero.slice().sort();
     const probe = [0, 1].map(c => zero.includes(c) ? 1 : modes[c]);
@@ -291,7 +291,7 @@
     return out;
   }
 
-  /** granlib.events.project: the held velocity components set exactly to zero. */
+  /** granlib.solvers.events.project: the held velocity components set exactly to zero. */
   function project(y, q10, q20, modes) {
     const held = [0, 1].filter(c => modes[c] === 0);
     if (!held.length) return y;
@@ -445,7 +445,7 @@
       t = tEnd; y = yEnd;
       if (fired[0] === "leave") { status = STATUS_LEFT; break; }
       if (fired[0] === "joint") { status = STATUS_JOINT; break; }
-      // the switch (granlib.events._switch)
+      // the switch (granlib.solvers.events._switch)
       const zero = new Set();
       if (fired[0] === "velocity") { modes[fired[1]] = 0; zero.add(fired[1]); }
       else modes[fired[1]] = fired[2] > 0 ? -1 : 1;

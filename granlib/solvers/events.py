@@ -171,13 +171,13 @@ class RegimeModel:
     joint_depths : callable or None
         ``(y, p) -> depths (m)`` of the joints above the tip (positive below the surface);
         each reaching 0 ends the run with status
-        :data:`~granlib.integrators.JOINT_IN_BED`.
+        :data:`~granlib.solvers.integrators.JOINT_IN_BED`.
     compiled : tuple or None
         ``(rhs, events)``: the regime's right-hand side and all its event functions
         (:func:`compiled_events_layout`) as compiled functions ``f(t, y, args, out)`` for
-        :func:`granlib.dopri.solve`, ``args`` being ``p`` followed by ``mode_x, mode_z,
+        :func:`granlib.solvers.dopri.solve`, ``args`` being ``p`` followed by ``mode_x, mode_z,
         threshold, surface`` (:func:`regime_args`).  With them each regime is integrated by
-        the compiled DOP853 of :mod:`granlib.dopri` (the same method as scipy's, step for
+        the compiled DOP853 of :mod:`granlib.solvers.dopri` (the same method as scipy's, step for
         step); without, by scipy's ``solve_ivp``.
     """
 
@@ -535,10 +535,10 @@ def initial_modes(model: RegimeModel, y, p):
 def _missed_crossing(model: RegimeModel, sol, t0, t_end, modes, p, args):
     """A velocity component the regime assumes signed (mode +-1), the tip's depth or a
     joint's leaving its side within one solver step
-    (:func:`granlib.integrators.missed_crossing`): at a switch the component starts at zero
+    (:func:`granlib.solvers.integrators.missed_crossing`): at a switch the component starts at zero
     up to round-off, so a quick reversal is a double crossing.  Returns ``(t, y, fired)`` or
     None.  On the compiled solver the samples are scanned with the regime's event function
-    (:func:`granlib.integrators.missed_crossing_compiled`): each check is also given as its
+    (:func:`granlib.solvers.integrators.missed_crossing_compiled`): each check is also given as its
     slot of :func:`compiled_events_layout`, ``(index, sign, offset)``."""
     kin = model.kinematics
     checks = [(2 * c, 1.0, VELOCITY_TOL, lambda y, c=c, m=m: m * kin(y, p)[1 + c],
@@ -584,7 +584,7 @@ def run_regimes(model: RegimeModel, y0, p, t_max, threshold, max_switches, until
     the bed; 0 whenever the criterion was met), ``ended`` (what ended the run, the same codes,
     0 only for the criterion or a permanent rest), ``stopping_time`` (the first instant
     every ``|q_i'|`` is below ``threshold``, or None), ``phases``, ``steps``, ``pieces`` (for a
-    :class:`~granlib.integrators.PiecewiseSolution`), ``candidates`` (states at which the
+    :class:`~granlib.solvers.integrators.PiecewiseSolution`), ``candidates`` (states at which the
     extremes of q, q' and z_tip are attained), ``switches``, ``failure`` and ``joint`` (the
     joint in the bed, or None).  With ``until_rest`` the run goes on past the criterion to a
     permanent rest (two links) or t_max.

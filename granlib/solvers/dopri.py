@@ -460,7 +460,7 @@ def _event_value(events, which, t, t_old, h, y_old, F, args, ywork, gwork):
     return gwork[which]
 
 
-# The samples of granlib.integrators.missed_crossing_compiled: at module level with its
+# The samples of granlib.solvers.integrators.missed_crossing_compiled: at module level with its
 # signature, so that numba caches it on disk once (a function compiled inside another is a
 # new closure in every process: compiled again each time, some 2 s per process).
 _SCAN_SIGNATURE = types.Tuple((types.int64,) * 4 + (types.float64,) * 2)(

@@ -268,12 +268,12 @@ def guarded_solve_ivp(fun, t_span, y0, events, args, **options):
 
 def guarded_solve_compiled(rhs, t_span, y0, args, events, directions, terminal, rtol, atol,
                            budget):
-    """The compiled DOP853 (:func:`granlib.dopri.solve`) under :func:`guarded_solve_ivp`'s
+    """The compiled DOP853 (:func:`granlib.solvers.dopri.solve`) under :func:`guarded_solve_ivp`'s
     contract: ``(sol, status, nfev)``, ``status`` None on success, 4 when the ``budget`` of
     right-hand-side evaluations ran out, 6 when the solver failed or the solution is not finite
     (``sol`` then a stand-in holding only the initial state); ``nfev`` the evaluations used.
     One smooth piece of the single pendulum's phases and of the regimes of
-    :mod:`granlib.events` alike."""
+    :mod:`granlib.solvers.events` alike."""
     from .dopri import solve
 
     with np.errstate(all="ignore"):
@@ -331,7 +331,7 @@ def missed_crossing(sol, t0, t_end, checks, tol=1e-12, samples=SCAN_SAMPLES):
 
 def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, tol=1e-12,
                              samples=SCAN_SAMPLES):
-    """:func:`missed_crossing` for a :class:`granlib.dopri.DopriResult`, the samples scanned
+    """:func:`missed_crossing` for a :class:`granlib.solvers.dopri.DopriResult`, the samples scanned
     in compiled code.
 
     ``events_fn(t, y, args, out)`` is the regime's compiled event function (``n_events``
