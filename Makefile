@@ -95,7 +95,7 @@ unit: $(STAMP)
 NB_ENV := env -u MPLBACKEND PATH="$(CURDIR)/$(VENV)/bin:$$PATH" \
 	JUPYTER_PATH="$(CURDIR)/$(VENV)/share/jupyter"
 
-# One chapter re-run with other parameters and rendered as a page of the book (granlib.rerun):
+# One chapter re-run with other parameters and rendered as a page of the book (granlib.chapters.rerun):
 #   make rerun NB=single_pendulum PARAMS="impact_velocities: [-2.0]"
 # PARAMS is YAML (papermill's -y); the page's path is printed.  NB and PARAMS reach the recipe
 # through the environment, so that quotes and brackets in PARAMS need no escaping for make.

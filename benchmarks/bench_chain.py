@@ -18,7 +18,7 @@ import tempfile
 import numpy as np
 from timing import median_time
 
-from granlib.chain import Chain, simulate_chain
+from granlib.models.chain import Chain, simulate_chain
 
 EVENTS_TARGETS = {1: 0.005, 2: 0.020, 3: 0.040}  # s per case
 RK4_N3_TARGET = 0.5  # s per case
@@ -44,9 +44,9 @@ def fixed_cases():
 _COMPILE_SCRIPT = """
 import time
 t0 = time.perf_counter()
-from granlib.single import simulate_single
-from granlib.double import simulate_double
-from granlib.chain import Chain, simulate_chain
+from granlib.models.single import simulate_single
+from granlib.models.double import simulate_double
+from granlib.models.chain import Chain, simulate_chain
 simulate_single(30.0, -3.0)
 simulate_single(30.0, -3.0, method="euler", t_max=0.01)
 simulate_double(75.0, 45.0, -3.0, -3.0)

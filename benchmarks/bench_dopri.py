@@ -22,7 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from timing import median_time
 
-from granlib import double, single
+from granlib.models import double, single
 from granlib.params import DoublePendulum, SinglePendulum
 from granlib.solvers import dopri
 from granlib.solvers.integrators import SURFACE_TOL

@@ -11,9 +11,9 @@ import statistics
 
 from timing import median_time
 
-import granlib.double
+import granlib.models.double
 from granlib import reference
-from granlib.double import simulate_double
+from granlib.models.double import simulate_double
 
 EVENTS_TARGET, RK4_TARGET = 0.006, 0.300  # s per case
 
@@ -26,9 +26,9 @@ def main():
     ev, rk, sc = [], [], []
     for dq, paper in reference.DOUBLE_STOPPING_TIMES.items():
         a = median_time(lambda dq=dq: simulate_double(dq10=dq, dq20=dq), 11)
-        granlib.double.COMPILED_SOLVER = False
+        granlib.models.double.COMPILED_SOLVER = False
         sc.append(median_time(lambda dq=dq: simulate_double(dq10=dq, dq20=dq), 5))
-        granlib.double.COMPILED_SOLVER = True
+        granlib.models.double.COMPILED_SOLVER = True
         b = median_time(lambda dq=dq: simulate_double(dq10=dq, dq20=dq, method="rk4",
                                                       step=1e-6), 5)
         t_ev = simulate_double(dq10=dq, dq20=dq).stopping_time

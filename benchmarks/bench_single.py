@@ -10,9 +10,9 @@ import statistics
 
 from timing import median_time
 
-import granlib.single
+import granlib.models.single
 from granlib import reference
-from granlib.single import simulate_single
+from granlib.models.single import simulate_single
 
 EVENTS_TARGET = 0.002  # s per case
 
@@ -23,9 +23,9 @@ def main():
     ev, eu, sc = [], [], []
     for dq0 in reference.SINGLE_STOPPING_TIMES:
         a = median_time(lambda dq0=dq0: simulate_single(30.0, dq0), 21)
-        granlib.single.COMPILED_SOLVER = False
+        granlib.models.single.COMPILED_SOLVER = False
         c = median_time(lambda dq0=dq0: simulate_single(30.0, dq0), 11)
-        granlib.single.COMPILED_SOLVER = True
+        granlib.models.single.COMPILED_SOLVER = True
         sc.append(c)
         b = median_time(lambda dq0=dq0: simulate_single(30.0, dq0, method="euler", step=1e-6),
                         7)

@@ -11,7 +11,7 @@ import sys
 
 from timing import median_time
 
-from granlib.sweep import sweep_rows
+from granlib.studies.sweep import sweep_rows
 
 
 def main():

@@ -1,7 +1,8 @@
-"""Calibration of the run-time estimate of sweeps and studies (``granlib.cases.estimate_seconds``).
+"""Calibration of the run-time estimate of sweeps and studies
+(``granlib.studies.cases.estimate_seconds``).
 
 Measures, on one process of this machine, what the estimate's table holds
-(``granlib.cases._CASE_COST``, ``_STEP_COST``, ``_START_COST``, ``_PARENT_COST``):
+(``granlib.studies.cases._CASE_COST``, ``_STEP_COST``, ``_START_COST``, ``_PARENT_COST``):
 
 * the mean wall time of one ``events`` case of each model (a grid of impact conditions around
   the paper's cases, as a sweep or an uncertainty study runs them), to the stopping time and
@@ -11,7 +12,7 @@ Measures, on one process of this machine, what the estimate's table holds
 * the start of a worker process (spawn, numba's cache loaded, a first case);
 * the serial work of the sweep's own process per case, from a real sweep of 2000 cases.
 
-and prints the table as Python to paste into ``granlib/cases.py``, with the estimate of the
+and prints the table as Python to paste into ``granlib/studies/cases.py``, with the estimate of the
 table now in force next to each measurement.  Run on a quiet machine:
 ``python benchmarks/calibrate_estimate.py [--quick]``.
 """
@@ -19,8 +20,8 @@ table now in force next to each measurement.  Run on a quiet machine:
 import sys
 import time
 
-from granlib.cases import _CASE_COST, _PARENT_COST, _START_COST, _STEP_COST, case_summary
-from granlib.sweep import WorkerPool, grid
+from granlib.studies.cases import _CASE_COST, _PARENT_COST, _START_COST, _STEP_COST, case_summary
+from granlib.studies.sweep import WorkerPool, grid
 
 QUICK = "--quick" in sys.argv
 
@@ -93,7 +94,7 @@ def parent_cost(case_cost, start):
     import os
     import tempfile
 
-    from granlib.sweep import run_sweep
+    from granlib.studies.sweep import run_sweep
 
     axes = {"q0": "20:60:10", "dq0": "-5:-0.1:200" if not QUICK else "-5:-0.1:50"}
     n = 10 * (200 if not QUICK else 50)

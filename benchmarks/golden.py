@@ -8,8 +8,8 @@ event-driven runs also with ``until_rest``.  Per
 case: the status, stopping time, final time, number of steps, final state, every smooth phase
 (start, end, regime, signs, what ended it) and a digest of the ``--json`` summary (JSON floats
 are written with ``repr``, which round-trips exactly).  Then the Explore chapter's grids (a
-small single and double grid, through :mod:`granlib.explore`) and one small sweep
-(:func:`granlib.sweep.sweep_rows`, in this process), each as a digest of its JSON.
+small single and double grid, through :mod:`granlib.chapters.explore`) and one small sweep
+(:func:`granlib.studies.sweep.sweep_rows`, in this process), each as a digest of its JSON.
 
 Run: ``python benchmarks/golden.py --write FILE`` once before a change, then
 ``python benchmarks/golden.py --check FILE`` after it (exit code 1 and the differing lines
@@ -78,9 +78,9 @@ def _hex(x):
 
 def record():
     """The record's lines, one per case, then the grids and the sweep."""
-    from granlib import explore
-    from granlib.cases import run_case
-    from granlib.sweep import sweep_rows
+    from granlib.chapters import explore
+    from granlib.studies.cases import run_case
+    from granlib.studies.sweep import sweep_rows
 
     lines = []
     for label, kind, inputs, method, until_rest in cases():

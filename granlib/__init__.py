@@ -229,12 +229,12 @@ def __getattr__(name):
         from . import params
         return getattr(params, name)
     if name == "simulate_single":
-        from .single import simulate_single
+        from .models.single import simulate_single
         return simulate_single
     if name == "simulate_double":
-        from .double import simulate_double
+        from .models.double import simulate_double
         return simulate_double
     if name in ("simulate_chain", "Chain"):
-        from . import chain
+        from .models import chain
         return getattr(chain, name)
     raise AttributeError(f"module 'granlib' has no attribute {name!r}")

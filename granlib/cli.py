@@ -1,6 +1,6 @@
 """Command line: ``python -m granlib {single,double,chain,reproduce,sweep,uq,rerun} ...``.
 
-Every physical parameter and coefficient has a flag (see :data:`granlib.cases.INPUTS`).  Bad
+Every physical parameter and coefficient has a flag (see :data:`granlib.studies.cases.INPUTS`).  Bad
 input ends with exit code 2 and one line on stderr naming the parameter and its allowed range;
 ``--json`` prints one JSON object.  ``sweep`` takes each input as a value, a comma list or
 ``START:STOP:N`` and writes one CSV row per case.
@@ -35,7 +35,7 @@ _SIGNAL_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 
 def _on_signal(signum, _frame):
     """Kill the workers, remove a temporary file, say so in one line, exit 128 + signum."""
-    sweep = sys.modules.get("granlib.sweep")  # not imported yet: no file
+    sweep = sys.modules.get("granlib.studies.sweep")  # not imported yet: no file
     workers = sys.modules.get("granlib.runtime.workers")  # not imported yet: no worker
     written = []
     try:
@@ -84,7 +84,9 @@ if _running_as_program():
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, _held)
 
-from .cases import (  # noqa: E402
+from .params import ParameterError  # noqa: E402
+from .runtime.cluster import ClusterError  # noqa: E402
+from .studies.cases import (  # noqa: E402
     CHAIN_DEFAULTS_TEXT,
     CHAIN_INPUTS,
     CHAIN_LISTS,
@@ -98,8 +100,6 @@ from .cases import (  # noqa: E402
     is_fixed_step,
     validate_case,
 )
-from .params import ParameterError  # noqa: E402
-from .runtime.cluster import ClusterError  # noqa: E402
 
 __all__ = ["main", "build_parser"]
 
@@ -188,9 +188,9 @@ def _number_list(text):
 
 _CHAIN_DESCRIPTION = (
     "A chain of n = 1 ... 6 uniform links pinned at the pivot, its last link's tip striking the "
-    "bed (granlib.chain.simulate_chain).  Lists hold one value per link, from the pivot; n is "
-    "--n, or the length of the lists given, or 2.  " + CHAIN_DEFAULTS_TEXT + "  One link takes "
-    "the single pendulum's methods (events, euler) only.")
+    "bed (granlib.models.chain.simulate_chain).  Lists hold one value per link, from the "
+    "pivot; n is --n, or the length of the lists given, or 2.  " + CHAIN_DEFAULTS_TEXT + "  One "
+    "link takes the single pendulum's methods (events, euler) only.")
 
 _CHAIN_SWEEP_DESCRIPTION = (
     _CHAIN_DESCRIPTION + "  Axes: a scalar flag (--n, --beta, --t-max ...) takes a value, a "
@@ -282,13 +282,14 @@ def build_parser(rerun: bool = True) -> argparse.ArgumentParser:
         _add_scheduler_flag(p)
     _add_uq_parser(sub)
     if rerun:
-        from .rerun import add_parser as add_rerun_parser  # granlib.rerun: papermill + Sphinx
+        # granlib.chapters.rerun: papermill + Sphinx
+        from .chapters.rerun import add_parser as add_rerun_parser
 
         add_rerun_parser(sub, _RERUN_HELP)
     else:
-        # a command that is not rerun needs only its name in the list (importing granlib.rerun
-        # and granlib.chapter_params, for the chapters' names in its help, cost ~50 ms of a
-        # short command)
+        # a command that is not rerun needs only its name in the list (importing
+        # granlib.chapters.rerun and granlib.chapters.chapter_params, for the chapters' names in
+        # its help, cost ~50 ms of a short command)
         sub.add_parser("rerun", help=_RERUN_HELP)
     return parser
 
@@ -327,7 +328,7 @@ def _resamples(text):
 
 
 def _add_uq_parser(sub):
-    from .uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE, MIN_RANGE
+    from .studies.uncertainty import DEFAULT_RANGE, DISTRIBUTIONS, MAX_RANGE, MIN_RANGE
 
     uq = sub.add_parser("uq", help="uncertainty of the stopping time: Sobol indices and Monte "
                                    "Carlo over the coefficients' distributions")
@@ -340,8 +341,8 @@ def _add_uq_parser(sub):
                         "scrambled Sobol' sequence, n-base * (k + 2) runs for k inputs), "
                         "runs the exact solution of the case at each draw and prints the "
                         "stopping time's distribution and each input's Sobol indices S1, ST "
-                        "with bootstrap confidence intervals (granlib.uncertainty).  The case "
-                        "is set by the other flags, as for the " + kind + " command.")
+                        "with bootstrap confidence intervals (granlib.studies.uncertainty).  "
+                        "The case is set by the other flags, as for the " + kind + " command.")
         if kind == "chain":
             _add_chain_flags(p, as_axes=False)
         else:
@@ -381,8 +382,8 @@ def _add_uq_parser(sub):
 
 
 def _run_uq(args):
-    from .sweep import _check_jobs, estimate_seconds, format_duration
-    from .uncertainty import (
+    from .studies.sweep import _check_jobs, estimate_seconds, format_duration
+    from .studies.uncertainty import (
         IndicesUndefined,
         check_n_base,
         factors,
@@ -400,7 +401,7 @@ def _run_uq(args):
     validate_case(kind, case, args.method, False)
     n_base = check_n_base(args.n_base)
     links = resolve_chain(case)["n"] if kind == "chain" else 2
-    from .cases import COEFFICIENTS
+    from .studies.cases import COEFFICIENTS
 
     facs = factors(kind, args.vary if args.vary is not None else tuple(COEFFICIENTS),
                    args.rel_range, args.distribution, links)
@@ -409,8 +410,8 @@ def _run_uq(args):
                              f"{args.resamples})")
     jobs = _check_jobs(args.jobs)
     # everything run_study would refuse, refused before the estimate is printed
-    from .sweep import _target
-    from .uncertainty import _check_seed
+    from .studies.sweep import _target
+    from .studies.uncertainty import _check_seed
 
     _check_seed(args.seed)
     if args.csv is not None:
@@ -450,7 +451,7 @@ def _run_uq(args):
     else:
         _print_uq(kind, case, facs, study, stats, indices, reason)
     if args.csv is not None:
-        from .sweep import resume_note
+        from .studies.sweep import resume_note
 
         print(f"wrote {args.csv}: {study.runs} runs ({study.computed} computed, "
               f"{study.reused} reused){resume_note(study.resumed)}", file=sys.stderr)
@@ -542,7 +543,7 @@ def predicted_seconds(kind: str, inputs: dict, method: str, until_rest: bool) ->
     Returns
     -------
     float
-        A fixed-step run: :func:`granlib.cases.case_seconds` (its steps up to ``t_max``
+        A fixed-step run: :func:`granlib.studies.cases.case_seconds` (its steps up to ``t_max``
         times a step's measured cost, no start-up).  An event-driven run:
         :data:`EVENTS_SECONDS`, an until-rest run's scaled by ``t_max`` over its default (it
         follows the swings up to ``t_max``).
@@ -651,8 +652,8 @@ def _in_worker(func, arg):
 def reproduction_rows():
     """Rows (model, impact rate, paper, label of the paper's method, its value, exact value)."""
     from . import reference
-    from .double import simulate_double
-    from .single import simulate_single
+    from .models.double import simulate_double
+    from .models.single import simulate_single
 
     rows = []
     for dq0, paper in reference.SINGLE_STOPPING_TIMES.items():
@@ -689,13 +690,13 @@ def _run_reproduce(_args):
 
 
 def _run_rerun(args):
-    from .rerun import run
+    from .chapters.rerun import run
 
     return run(args)
 
 
 def _run_sweep(args):
-    from .sweep import (
+    from .studies.sweep import (
         _check_jobs,
         checked_grid,
         estimate_seconds,

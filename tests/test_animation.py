@@ -1,4 +1,4 @@
-"""Tests of granlib/animation.py: the frames show the computed motion."""
+"""Tests of granlib/chapters/animation.py: the frames show the computed motion."""
 
 import gc
 
@@ -9,9 +9,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from granlib.animation import animate_double, animate_single, to_offline_html  # noqa: E402
-from granlib.double import simulate_double  # noqa: E402
-from granlib.single import simulate_single  # noqa: E402
+from granlib.chapters.animation import animate_double, animate_single, to_offline_html  # noqa: E402
+from granlib.models.double import simulate_double  # noqa: E402
+from granlib.models.single import simulate_single  # noqa: E402
 
 
 # the frames are drawn one by one, never rendered as a whole: matplotlib warns about that
@@ -58,7 +58,7 @@ def test_a_run_without_a_stopping_time_is_animated_to_its_end_with_alt_text():
 def test_frame_strip_draws_the_animation_from_impact_to_the_stop():
     import matplotlib.pyplot as plt
 
-    from granlib.animation import frame_strip
+    from granlib.chapters.animation import frame_strip
     from granlib.params import ParameterError
 
     r = simulate_single(30.0, -3.0)

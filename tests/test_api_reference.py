@@ -58,15 +58,16 @@ def test_every_reference_page_in_the_toc():
 
 
 def test_automodule_pattern_finds_sections():
-    text = "```{eval-rst}\n.. automodule:: granlib.forces\n   :members:\n```\n"
-    assert AUTOMODULE.findall(text) == ["granlib.forces"]
-    text = text.replace("granlib.forces", "granlib.symbolic.codegen")
+    text = "```{eval-rst}\n.. automodule:: granlib.models.forces\n   :members:\n```\n"
+    assert AUTOMODULE.findall(text) == ["granlib.models.forces"]
+    text = text.replace("granlib.models.forces", "granlib.symbolic.codegen")
     assert AUTOMODULE.findall(text) == ["granlib.symbolic.codegen"]
 
 
 def test_public_modules_reach_into_subpackages():
     found = public_modules()
-    assert {"granlib.symbolic", "granlib.symbolic.derivation", "granlib.forces"} <= set(found)
+    assert {"granlib.symbolic", "granlib.symbolic.derivation", "granlib.models.forces",
+            "granlib.studies", "granlib.chapters.explore"} <= set(found)
     assert not any("._" in m for m in found), found
 
 
@@ -136,11 +137,11 @@ def homes(mod, name: str) -> list[str]:
 
 
 def test_homes_of_a_reexported_name():
-    import granlib.double
+    import granlib.models.double
     import granlib.solvers.events
 
-    assert "granlib.solvers.events" in homes(granlib.double, "REGIME_NAMES")
-    assert "granlib.double" not in homes(granlib.double, "REGIME_NAMES")
+    assert "granlib.solvers.events" in homes(granlib.models.double, "REGIME_NAMES")
+    assert "granlib.models.double" not in homes(granlib.models.double, "REGIME_NAMES")
 
 
 @pytest.mark.built

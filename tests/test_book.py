@@ -114,7 +114,8 @@ EXPECTED_TABLES = {
     "notebooks/explore": 0,  # interactive figures only
     "notebooks/chains": 4,  # the chains; equal links; the striking link kept; energy per term
     "notebooks/conclusion": 1,  # the answer, case by case
-    "book/rerun": 11,  # the parameters of each re-runnable chapter (granlib.chapter_params)
+    # the parameters of each re-runnable chapter (granlib.chapters.chapter_params)
+    "book/rerun": 11,
     "book/glossary": 2,  # the run statuses: the paper's stop, and a run followed to rest
     "book/references": 0,
     "book/api/index": 1,  # the package's top-level names

@@ -1,4 +1,4 @@
-"""Tests of granlib/chain.py: the n-link chain's fixed-step methods.
+"""Tests of granlib/models/chain.py: the n-link chain's fixed-step methods.
 
 * n = 2 is the paper's double pendulum: the chain's RK4 and Heun give the double pendulum's
   stopping times (the paper's six cases) and states within round-off.
@@ -19,7 +19,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granlib import reference
-from granlib.chain import (
+from granlib.models.chain import (
     JOINT_IN_BED,
     Chain,
     fixed_step_run,
@@ -28,7 +28,7 @@ from granlib.chain import (
     state_info,
     tip_rate,
 )
-from granlib.double import simulate_double
+from granlib.models.double import simulate_double
 from granlib.params import ParameterError
 
 

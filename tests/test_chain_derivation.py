@@ -186,5 +186,5 @@ def test_chain_equations_read_as_lagrange_with_the_generalised_force():
 
 
 def test_the_chain_engine_knows_as_many_links_as_the_generator_writes():
-    from granlib.dynamics import MAX_LINKS as ENGINE_MAX_LINKS
+    from granlib.models.dynamics import MAX_LINKS as ENGINE_MAX_LINKS
     assert ENGINE_MAX_LINKS == MAX_LINKS

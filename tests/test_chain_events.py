@@ -1,5 +1,5 @@
 """Tests of the exact event-driven method for chains (granlib/solvers/events.py via
-granlib/chain.py).
+granlib/models/chain.py).
 
 * n = 2 is the double pendulum: the chain's ``events`` gives the double pendulum's stopping
   times within 1e-9 s and the same regimes, on the paper's cases and on a grid of impacts; a
@@ -24,7 +24,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granlib import reference
-from granlib.chain import (
+from granlib.models.chain import (
     JOINT_IN_BED,
     Chain,
     check_arguments,
@@ -35,9 +35,9 @@ from granlib.chain import (
     stop_kind,
     tip_rate,
 )
-from granlib.double import simulate_double
+from granlib.models.double import simulate_double
+from granlib.models.single import simulate_single
 from granlib.params import DoublePendulum, ParameterError, SinglePendulum
-from granlib.single import simulate_single
 from granlib.solvers.events import layout
 
 PAPER_CHAIN = Chain()  # the paper's double pendulum: m = 1, 1 kg, L = 0.3, 0.5 m
@@ -50,7 +50,7 @@ def _double_grid():
     for q10, q20 in ((75.0, 45.0), (60.0, 30.0), (80.0, 70.0), (45.0, 20.0)):
         for dq10 in (-8.0, -5.0, -2.0, -0.5):
             for dq20 in (-8.0, -4.0, 0.0, 2.0):
-                from granlib.double import tip_velocity
+                from granlib.models.double import tip_velocity
                 if tip_velocity(math.radians(q10), math.radians(q20), dq10, dq20, model.L1,
                                 model.L2)[1] > 0.0:
                     yield q10, q20, dq10, dq20
@@ -234,7 +234,7 @@ def test_energy_never_increases_while_the_tip_is_in_the_bed(case):
 
 
 def test_sensitivity_analysis_works_for_chains():
-    from granlib.sensitivity import coefficient_sensitivity
+    from granlib.studies.sensitivity import coefficient_sensitivity
 
     names = ("beta", "lambda_plunge")
     double = coefficient_sensitivity("double", {"dq10": -3.0, "dq20": -3.0}, names=names)

@@ -1,5 +1,5 @@
 """The longer-chains chapter (notebooks/chains.ipynb, issue 11): its findings recomputed with
-granlib (never read from the notebook), its pieces (granlib.chain_study) checked against the
+granlib (never read from the notebook), its pieces (granlib.studies.chain_study) checked against the
 engine, and the notebook run by papermill with other and with bad parameters."""
 
 from __future__ import annotations
@@ -11,11 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from granlib import chain_study as cs
-from granlib.chain import JOINT_IN_BED, joint_depths, simulate_chain
-from granlib.dynamics import chain_terms
-from granlib.energy import TERMS, audit_chain
+from granlib.chapters import chapter_params
+from granlib.models.chain import JOINT_IN_BED, joint_depths, simulate_chain
+from granlib.models.dynamics import chain_terms
 from granlib.params import DoublePendulum, ParameterError
+from granlib.studies import chain_study as cs
+from granlib.studies.energy import TERMS, audit_chain
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -28,9 +29,14 @@ SPEEDS = DEFAULTS["impact_velocities"]
 THRESHOLD = 2e-3  # rad/s, the paper's stopping criterion
 
 
+def check_chapter(values):
+    """The chapter's parameters checked as its notebook checks them."""
+    return chapter_params.validate("chains", values)
+
+
 @pytest.fixture(scope="module")
 def results():
-    return cs.run_cases(cs.study_cases(cs.check_parameters(DEFAULTS)), jobs=2)
+    return cs.run_cases(cs.study_cases(check_chapter(DEFAULTS)), jobs=2)
 
 
 def runs(results, family, n):
@@ -61,7 +67,7 @@ def test_split_upper_link_with_two_links_is_the_papers_double_pendulum():
     # the paper's -5 rad/s is a tip speed of 5 |OT|; struck at it, the chain is the paper's
     tip_speed = -5.0 / cs.rigid_impact_rates(chain, q0, 1.0)[0]
     assert cs.rigid_impact_rates(chain, q0, tip_speed) == pytest.approx([-5.0, -5.0])
-    from granlib.double import simulate_double
+    from granlib.models.double import simulate_double
 
     ours = simulate_chain(q0, [-5.0, -5.0], chain).stopping_time
     assert ours == pytest.approx(simulate_double(75.0, 45.0, -5.0, -5.0).stopping_time,
@@ -229,14 +235,14 @@ def test_energy_with_the_striking_link_kept(results):
 ])
 def test_bad_parameters_are_named(name, value, message):
     with pytest.raises(ParameterError, match=message):
-        cs.check_parameters({**DEFAULTS, name: value})
+        check_chapter({**DEFAULTS, name: value})
 
 
 def test_unknown_and_missing_parameters():
     with pytest.raises(ParameterError, match="unknown parameter 'speed'"):
-        cs.check_parameters({**DEFAULTS, "speed": 1.0})
+        check_chapter({**DEFAULTS, "speed": 1.0})
     with pytest.raises(ParameterError, match="parameter 't_max' is missing"):
-        cs.check_parameters({k: v for k, v in DEFAULTS.items() if k != "t_max"})
+        check_chapter({k: v for k, v in DEFAULTS.items() if k != "t_max"})
 
 
 # -- the notebook ------------------------------------------------------------------------------
@@ -263,7 +269,7 @@ def test_notebook_runs_with_other_parameters(tmp_path):
     params = dict(n_links=[1, 3], total_mass=1.5, total_length=0.6, q0_deg=[70.0, 50.0, 40.0],
                   impact_velocities=[2.5], t_max=0.6)
     text = _execute(tmp_path, params)
-    check = cs.check_parameters({**DEFAULTS, **params})
+    check = check_chapter({**DEFAULTS, **params})
     for r in cs.run_cases(cs.study_cases(check), jobs=1):
         line = (f"{r['family']:>11} n={r['n']} v={r['tip_speed']:g} m/s: {r['outcome']}, "
                 f"end {r['end_time']:.6f} s")

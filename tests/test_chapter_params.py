@@ -1,4 +1,4 @@
-"""The chapters' parameters from one source (``granlib.chapter_params``).
+"""The chapters' parameters from one source (``granlib.chapters.chapter_params``).
 
 * The schema and the notebooks agree: every chapter with a cell tagged ``parameters`` is in
   the schema and every chapter of the schema has such a notebook; the names of each cell are
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from granlib import chapter_params as cp
+from granlib.chapters import chapter_params as cp
 from granlib.params import ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,15 +86,16 @@ def test_validation_cell_calls_the_schema(name):
 
 
 def test_the_schema_is_the_only_list_of_a_chapters_parameters():
-    from granlib import chain_study, explore, params
+    from granlib import params
+    from granlib.chapters import explore
+    from granlib.studies import chain_study
 
     for module in (chain_study, explore, params):
         assert not hasattr(module, "NOTEBOOK_PARAMETERS"), module.__name__
     # the chapters' own entry points are the schema's validate
     values = cp.defaults("explore") | {"jobs": 1}
     assert explore.check_parameters(values) == cp.validate("explore", values)
-    assert chain_study.check_parameters(cp.defaults("chains")) == cp.validate(
-        "chains", cp.defaults("chains"))
+    assert not hasattr(chain_study, "check_parameters")  # a study does not import chapters
 
 
 @pytest.mark.parametrize("name", cp.CHAPTER_NAMES)

@@ -23,8 +23,10 @@ from pathlib import Path
 import procs
 import pytest
 
-from granlib import sweep
-from granlib.cases import (
+from granlib.cli import _chain_inputs, _join_negative_values, build_parser, main
+from granlib.params import ParameterError
+from granlib.studies import sweep
+from granlib.studies.cases import (
     CHAIN_INPUTS,
     CHAIN_LISTS,
     CHAIN_MAX_LINKS,
@@ -35,8 +37,6 @@ from granlib.cases import (
     run_case,
     summary_keys,
 )
-from granlib.cli import _chain_inputs, _join_negative_values, build_parser, main
-from granlib.params import ParameterError
 
 LINUX = sys.platform.startswith("linux")
 
@@ -50,7 +50,8 @@ def run(capsys, *argv):
 # -- the engine's names, as this module copies them -------------------------------------------
 
 def test_the_copied_constants_are_the_engines():
-    from granlib import chain, codegen
+    from granlib.symbolic import codegen
+    from granlib.models import chain
 
     assert CHAIN_MAX_LINKS == codegen.MAX_LINKS == chain.MAX_LINKS
     assert METHODS["chain"] == chain.ALL_METHODS
@@ -169,7 +170,7 @@ def test_every_flag_reaches_its_parameter():
               "threshold": "0.001", "beta": "1500", "eta_h": "2", "eta_v_plunge": "9",
               "lambda_plunge": "1.3", "eta_v_withdraw": "0.4", "lambda_withdraw": "1.6"}
     assert set(values) == {*CHAIN_INPUTS, *CHAIN_LISTS}
-    from granlib.cases import flag
+    from granlib.studies.cases import flag
 
     argv = ["chain", "--method", "rk4"]
     for name, text in values.items():
@@ -205,7 +206,7 @@ def test_every_flag_changes_the_run(capsys):
 
 
 def test_one_link_is_the_single_pendulum():
-    from granlib.single import simulate_single
+    from granlib.models.single import simulate_single
 
     _, s = run_case("chain", {"q0": (30.0,), "dq0": (-3.0,), "m": (10.0,), "L": (0.5,)})
     assert s["n_links"] == 1 and [r["regime"] for r in s["regimes"]] == ["plunging",

@@ -31,7 +31,7 @@ _REACHED = textwrap.dedent("""
     import numba
     from numba.core.registry import CPUDispatcher
     from numba.core.typing.templates import builtin_registry
-    from granlib.cases import run_case
+    from granlib.studies.cases import run_case
 
     for kind, method in (("single", "events"), ("single", "euler"), ("double", "events"),
                          ("double", "heun"), ("double", "rk4")):
@@ -82,7 +82,7 @@ def test_every_module_of_compiled_code_is_in_the_key():
                           timeout=900, check=True)
     reached = {Path(f).resolve().relative_to(PACKAGE).as_posix()
                for f in json.loads(done.stdout.splitlines()[-1])}
-    assert {"forces.py", "symbolic/_generated.py", "symbolic/_generated_chain.py",
+    assert {"models/forces.py", "symbolic/_generated.py", "symbolic/_generated_chain.py",
             "solvers/dopri.py"} <= reached
     missing = reached - set(granlib.compiled_modules())
     assert not missing, f"compiled code reaches modules the cache key leaves out: {missing}"
@@ -121,15 +121,15 @@ def test_edits_outside_compiled_code_keep_the_folder(copy):
     assert key == granlib.numba_cache_key(PACKAGE)
     _edit(copy / "cli.py", '"""Command line:', '"""The command line:')
     (copy / "cli.py").write_text((copy / "cli.py").read_text() + "\n# a comment\n")
-    _edit(copy / "sweep.py", "def ", "def _added():\n    return 1\n\n\ndef ")
-    _edit(copy / "cases.py", '"""One simulation case', '"""A simulation case')
+    _edit(copy / "studies" / "sweep.py", "def ", "def _added():\n    return 1\n\n\ndef ")
+    _edit(copy / "studies" / "cases.py", '"""One simulation case', '"""A simulation case')
     assert granlib.numba_cache_key(copy) == key
 
 
-@pytest.mark.parametrize("module", ["forces.py", "symbolic/_generated.py",
+@pytest.mark.parametrize("module", ["models/forces.py", "symbolic/_generated.py",
                                     "symbolic/_generated_chain.py",
-                                    "solvers/events.py", "solvers/dopri.py", "single.py",
-                                    "chain.py"])
+                                    "solvers/events.py", "solvers/dopri.py", "models/single.py",
+                                    "models/chain.py"])
 def test_an_edit_of_a_compiled_module_changes_the_folder(copy, module):
     key = granlib.numba_cache_key(copy)
     (copy / module).write_text((copy / module).read_text() + "\n# edited\n")
@@ -152,18 +152,18 @@ def test_the_scan_is_recursive_over_subpackages(copy):
     # a module that calls compiled code from Python, or a function whose docstring or
     # comments name numba, is not compiled code
     (copy / "newlayer" / "plain.py").write_text(
-        "from ..double import simulate_double\nfrom .law import describe\n")
+        "from ..models.double import simulate_double\nfrom .law import describe\n")
     modules = granlib.compiled_modules(copy)
     assert {"newlayer/law.py", "newlayer/table.py", "newlayer/user.py"} <= set(modules)
     assert "newlayer/plain.py" not in modules
-    assert "cli.py" not in modules and "sweep.py" not in modules
+    assert "cli.py" not in modules and "studies/sweep.py" not in modules
     key = granlib.numba_cache_key(copy)
     (copy / "newlayer" / "table.py").write_text("SCALE = 3.0\n")
     assert granlib.numba_cache_key(copy) != key
 
 
 # One process runs every model and method (and the paper-method tableau run of
-# granlib.interpretations), then a second does the same with granlib's modules compiled from
+# granlib.studies.interpretations), then a second does the same with granlib's modules compiled from
 # source (sys.pycache_prefix an empty folder: the first run after a clone) and another hash
 # seed: every compiled function of the second must come from the disk cache.  numba keys a
 # cached closure on the pickle of its cells, which differed between the two (granlib's
@@ -174,8 +174,8 @@ _RUN_ALL = textwrap.dedent("""
     if sys.argv[1] != "-":
         sys.pycache_prefix = sys.argv[1]  # granlib compiled from source
     from numba.core.dispatcher import Dispatcher
-    from granlib.cases import run_case
-    from granlib.interpretations import double_stopping_time_with
+    from granlib.studies.cases import run_case
+    from granlib.studies.interpretations import double_stopping_time_with
 
     for kind, method in (("single", "events"), ("single", "euler"),
                          ("double", "events"), ("double", "heun"), ("double", "rk4")):
@@ -207,16 +207,18 @@ def test_the_model_version_follows_imports_into_subpackages(copy):
     # model_version (which decides whether --resume may reuse a row) hashes what
     # granlib.reached_modules finds: relative imports of any level, in any subpackage, also
     # inside functions
-    (copy / "models").mkdir()
-    (copy / "models" / "__init__.py").write_text("")
-    (copy / "models" / "law.py").write_text("from ..forces import static_force\n")
-    (copy / "models" / "deep.py").write_text("SCALE = 1.0\n")
-    (copy / "models" / "chainlike.py").write_text(
+    (copy / "newroom").mkdir()
+    (copy / "newroom" / "__init__.py").write_text("")
+    (copy / "newroom" / "law.py").write_text("from ..models.forces import static_force\n")
+    (copy / "newroom" / "deep.py").write_text("SCALE = 1.0\n")
+    (copy / "newroom" / "chainlike.py").write_text(
         "def run():\n    from .deep import SCALE\n    return SCALE\n")
-    single = (copy / "single.py").read_text()
-    (copy / "single.py").write_text(single + "\n\ndef _extra():\n    from .models import law\n"
-                                    "    from .models.chainlike import run\n")
-    reached = granlib.reached_modules(("single",), copy)
-    assert {"models/law.py", "models/chainlike.py", "models/deep.py", "forces.py"} <= set(reached)
+    single = (copy / "models" / "single.py").read_text()
+    (copy / "models" / "single.py").write_text(
+        single + "\n\ndef _extra():\n    from ..newroom import law\n"
+        "    from ..newroom.chainlike import run\n")
+    reached = granlib.reached_modules(("models.single",), copy)
+    assert {"newroom/law.py", "newroom/chainlike.py", "newroom/deep.py",
+            "models/forces.py"} <= set(reached)
     assert "__init__.py" not in reached and "cli.py" not in reached
-    assert "models/__init__.py" in reached  # ``from .models import law`` runs it
+    assert "newroom/__init__.py" in reached  # ``from ..newroom import law`` runs it

@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import granlib.chain
-import granlib.double
-import granlib.single
-from granlib.chain import Chain, simulate_chain
-from granlib.double import simulate_double
-from granlib.single import simulate_single
+import granlib.models.chain
+import granlib.models.double
+import granlib.models.single
+from granlib.models.chain import Chain, simulate_chain
+from granlib.models.double import simulate_double
+from granlib.models.single import simulate_single
 
 
 def _both(module, run):
@@ -45,14 +45,14 @@ def _assert_same(a, b, case):
 def test_single_compiled_is_solve_ivp(q0):
     for dq0 in np.linspace(-8.0, -0.1, 6):
         for until_rest in (False, True):
-            a, b = _both(granlib.single, lambda dq0=dq0, until_rest=until_rest:
+            a, b = _both(granlib.models.single, lambda dq0=dq0, until_rest=until_rest:
                          simulate_single(q0, float(dq0), until_rest=until_rest, t_max=3.0))
             _assert_same(a, b, (q0, dq0, until_rest))
 
 
 def test_single_compiled_is_solve_ivp_where_the_rod_barely_passes_the_vertical():
     for case in [(45.0, -4.9), (40.0, -2.51), (45.0, -4.89), (50.0, -7.56)]:
-        a, b = _both(granlib.single, lambda case=case: simulate_single(*case, t_max=3.0))
+        a, b = _both(granlib.models.single, lambda case=case: simulate_single(*case, t_max=3.0))
         _assert_same(a, b, case)
 
 
@@ -60,7 +60,7 @@ def test_single_compiled_is_solve_ivp_where_the_rod_barely_passes_the_vertical()
 def test_double_compiled_is_solve_ivp(q10, q20):
     for dq10 in (-8.0, -2.0, -0.5):
         for dq20 in (-6.0, -2.0):
-            a, b = _both(granlib.double, lambda dq10=dq10, dq20=dq20: simulate_double(
+            a, b = _both(granlib.models.double, lambda dq10=dq10, dq20=dq20: simulate_double(
                 q10, q20, dq10, dq20, until_rest=True, t_max=2.0))
             _assert_same(a, b, (q10, q20, dq10, dq20))
 
@@ -72,7 +72,7 @@ def test_chain_compiled_is_solve_ivp():
     cases += [((30.0,) * n, (-1.0,) * n, Chain(m=(10.0 / n,) * n, L=(0.5 / n,) * n))
               for n in (4, 6)]
     for q0, dq0, chain in cases:
-        a, b = _both(granlib.chain, lambda q0=q0, dq0=dq0, chain=chain: simulate_chain(
+        a, b = _both(granlib.models.chain, lambda q0=q0, dq0=dq0, chain=chain: simulate_chain(
             q0, dq0, chain, t_max=1.5, until_rest=True))
         _assert_same(a, b, (q0, dq0, chain.n))
         assert a.extras["joint_in_bed"] == b.extras["joint_in_bed"]

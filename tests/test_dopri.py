@@ -29,7 +29,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from granlib import single
+from granlib.models import single
 from granlib.params import SinglePendulum
 from granlib.solvers import dopri
 from granlib.solvers.integrators import SURFACE_TOL
@@ -129,7 +129,7 @@ def state_events(t, y, a, out):
 
 @numba.njit
 def single_events(t, y, a, out):
-    # the events of granlib.single._events_phase for the plunging phase (sgn_x -1, sgn_z +1)
+    # the events of granlib.models.single._events_phase for the plunging phase (sgn_x -1, sgn_z +1)
     n = a.size
     p = a[:n - 2]
     out[0] = y[1]

@@ -1,4 +1,5 @@
-"""Tests of granlib/double.py: the double pendulum, Eq. (6)-(7) of the paper, and its solvers.
+"""Tests of granlib/models/double.py: the double pendulum, Eq. (6)-(7) of the paper, and its
+solvers.
 
 Reference: Lee & Marghitu, *Impact of a Planar Kinematic Chain with Granular Matter*, The
 Mathematica Journal, double-pendulum section (q10 = 75 deg, q20 = 45 deg, NDSolve with
@@ -13,8 +14,8 @@ import pytest
 import sympy as sp
 import sympy.physics.mechanics as me
 
-from granlib import double as D
-from granlib import forces
+from granlib.models import double as D
+from granlib.models import forces
 from granlib.params import DoublePendulum, ParameterError
 from granlib.reference import DOUBLE_FRAMES, DOUBLE_STOPPING_TIMES
 from granlib.symbolic import _generated as gen
@@ -350,10 +351,10 @@ def test_max_switches_gives_status_3():
 
 def test_heun_method_is_bitwise_the_tableau_run_and_prints_the_papers_digits():
     """``method="heun"`` is the compiled loop with Heun's step: its stopping times are those of
-    the generic tableau loop of granlib.interpretations to the last bit, and every digit the
+    the generic tableau loop of granlib.studies.interpretations to the last bit, and every digit the
     paper prints (Mathematica's six significant digits)."""
-    from granlib.interpretations import double_stopping_time_with
     from granlib.reference import PRINTED_DIGITS
+    from granlib.studies.interpretations import double_stopping_time_with
 
     for dq in CASES:
         r = D.simulate_double(75.0, 45.0, dq, dq, method="heun", step=1e-6)

@@ -1,12 +1,12 @@
-"""Tests of granlib/energy.py: the work-energy balance and the sign of the dissipation."""
+"""Tests of granlib/studies/energy.py: the work-energy balance and the sign of the dissipation."""
 
 import numpy as np
 import pytest
 
 from granlib import reference
-from granlib.energy import TERMS, audit_single
+from granlib.models.single import simulate_single
 from granlib.params import SinglePendulum
-from granlib.single import simulate_single
+from granlib.studies.energy import TERMS, audit_single
 
 CASES = sorted(reference.SINGLE_STOPPING_TIMES)
 
@@ -52,8 +52,8 @@ def test_drag_share_grows_with_impact_speed():
 
 @pytest.fixture(scope="module", params=[-5.0, -3.0, -1.0])
 def double_audit(request):
-    from granlib.double import simulate_double
-    from granlib.energy import audit_double
+    from granlib.models.double import simulate_double
+    from granlib.studies.energy import audit_double
 
     v = request.param
     return v, audit_double(simulate_double(75.0, 45.0, v, v), 75.0, 45.0)
@@ -70,8 +70,8 @@ def test_double_work_energy_balance_and_dissipation(double_audit):
 
 def test_double_fast_impacts_lose_their_energy_to_the_vertical_resistance():
     # the energy chapter's headline: the vertical terms' share grows with the impact speed
-    from granlib.double import simulate_double
-    from granlib.energy import audit_double
+    from granlib.models.double import simulate_double
+    from granlib.studies.energy import audit_double
 
     shares = []
     for v in (-5.0, -3.0, -1.0):
@@ -90,12 +90,13 @@ def test_audit_rejects_a_fixed_step_result():
         audit_single(simulate_single(30.0, -1.0), 30.0, n_per_phase=1)
 
 
-# -- chains of n links (granlib.energy.audit_chain) ----------------------------------------------
+# -- chains of n links (granlib.studies.energy.audit_chain)
+# ----------------------------------------------
 
 def test_chain_audit_of_two_links_is_the_double_pendulums():
-    from granlib.chain import Chain, simulate_chain
-    from granlib.double import simulate_double
-    from granlib.energy import audit_chain, audit_double
+    from granlib.models.chain import Chain, simulate_chain
+    from granlib.models.double import simulate_double
+    from granlib.studies.energy import audit_chain, audit_double
 
     a = audit_chain(simulate_chain((75.0, 45.0), (-5.0, -5.0), Chain()), (75.0, 45.0), Chain())
     b = audit_double(simulate_double(75.0, 45.0, -5.0, -5.0), 75.0, 45.0)
@@ -107,8 +108,8 @@ def test_chain_audit_of_two_links_is_the_double_pendulums():
 
 @pytest.fixture(scope="module", params=[-6.0, -3.0, -1.0])
 def chain_audit(request):
-    from granlib.chain import Chain, simulate_chain
-    from granlib.energy import audit_chain
+    from granlib.models.chain import Chain, simulate_chain
+    from granlib.studies.energy import audit_chain
 
     chain = Chain(m=(1.0, 1.0, 1.0), L=(0.3, 0.3, 0.4))
     v = request.param
@@ -131,8 +132,8 @@ def test_chain_work_energy_balance_and_dissipation(chain_audit):
 
 
 def test_chain_audit_of_one_link_is_the_single_pendulums():
-    from granlib.chain import Chain, simulate_chain
-    from granlib.energy import audit_chain
+    from granlib.models.chain import Chain, simulate_chain
+    from granlib.studies.energy import audit_chain
 
     chain = Chain(m=(1.0,), L=(0.8,))
     a = audit_chain(simulate_chain((30.0,), (-3.0,), chain), (30.0,), chain)

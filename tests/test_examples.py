@@ -17,12 +17,12 @@ MODULES = sorted(m.name for m in pkgutil.walk_packages(granlib.__path__, "granli
 #: The entry points a reader meets first: each must show an example.
 WITH_EXAMPLES = {
     "granlib.params": ["SinglePendulum", "ResistanceCoefficients"],
-    "granlib.single": ["simulate_single"],
-    "granlib.double": ["simulate_double"],
-    "granlib.forces": ["immersed_volume"],
-    "granlib.energy": ["audit_single"],
-    "granlib.sensitivity": ["coefficient_sensitivity"],
-    "granlib.cases": ["run_case"],
+    "granlib.models.single": ["simulate_single"],
+    "granlib.models.double": ["simulate_double"],
+    "granlib.models.forces": ["immersed_volume"],
+    "granlib.studies.energy": ["audit_single"],
+    "granlib.studies.sensitivity": ["coefficient_sensitivity"],
+    "granlib.studies.cases": ["run_case"],
 }
 
 

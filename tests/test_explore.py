@@ -1,4 +1,4 @@
-"""Tests of granlib/explore.py and of the book's Explore chapter (notebooks/explore.ipynb).
+"""Tests of granlib/chapters/explore.py and of the book's Explore chapter (notebooks/explore.ipynb).
 
 The unit tests check the data the build gives the page (granlib's own results, unchanged), the
 generated JavaScript's source expressions against the library's numerics, and the chapter's
@@ -25,11 +25,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from granlib import explore, forces
-from granlib.double import simulate_double
-from granlib.double import validate_impact as validate_double_impact
+from granlib.chapters import explore
+from granlib.models import forces
+from granlib.models.double import simulate_double
+from granlib.models.double import validate_impact as validate_double_impact
+from granlib.models.single import simulate_single
 from granlib.params import DoublePendulum, ParameterError
-from granlib.single import simulate_single
 from granlib.symbolic import _generated as gen
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""Tests of granlib/forces.py: Eq. (1)-(4) of the paper."""
+"""Tests of granlib/models/forces.py: Eq. (1)-(4) of the paper."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from granlib import forces
+from granlib.models import forces
 from granlib.params import ResistanceCoefficients
 
 C = ResistanceCoefficients()

@@ -1,10 +1,10 @@
-"""Tests of granlib/interpretations.py: the evidence for the reading of the omitted code."""
+"""Tests of granlib/studies/interpretations.py: the evidence for the reading of the omitted code."""
 
 import pytest
 
 from granlib import reference
-from granlib.interpretations import READINGS, stopping_time_under
-from granlib.single import simulate_single
+from granlib.models.single import simulate_single
+from granlib.studies.interpretations import READINGS, stopping_time_under
 
 GRANLIB = next(iter(READINGS))
 CASES = sorted(reference.SINGLE_STOPPING_TIMES.items())
@@ -29,11 +29,11 @@ def test_only_granlibs_reading_reproduces_the_paper():
 
 def test_heun_reproduces_every_printed_digit_of_the_double_pendulum():
     # the interpretations chapter's finding; classical RK4 is within 3e-6 s (test_double.py)
-    from granlib.interpretations import double_stopping_time_with
+    from granlib.studies.interpretations import double_stopping_time_with
 
     for dq, paper in reference.DOUBLE_STOPPING_TIMES.items():
         t = double_stopping_time_with("Heun / explicit trapezoid (order 2)", dq)
         assert float(f"{t:.{reference.PRINTED_DIGITS}g}") == paper
         t4 = double_stopping_time_with("classical RK4 (order 4)", dq)
-        from granlib.double import simulate_double
+        from granlib.models.double import simulate_double
         assert t4 == simulate_double(75.0, 45.0, dq, dq, method="rk4").stopping_time

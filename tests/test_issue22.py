@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from granlib.cases import run_case
+from granlib.studies.cases import run_case
 
 # -- §2: a final status that says what ended the run ------------------------------------------
 
@@ -52,7 +52,7 @@ def _ignored_signals(pid):
 
 @linux
 def test_a_worker_ignores_sigint_from_its_first_instruction():
-    from granlib.sweep import WorkerPool
+    from granlib.studies.sweep import WorkerPool
 
     # this process's handler as the test found it (another test of the session may have set
     # its own): the pool must give back exactly that one
@@ -149,7 +149,7 @@ def test_a_range_below_the_solvers_accuracy_is_refused_in_one_line(value, capsys
 def test_a_stopping_time_constant_to_round_off_has_no_indices():
     import numpy as np
 
-    from granlib.uncertainty import IndicesUndefined, run_study
+    from granlib.studies.uncertainty import IndicesUndefined, run_study
 
     study = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1)
     study.times[:, 0] = 0.43 * (1 + 1e-15 * np.random.default_rng(0).standard_normal(
@@ -239,8 +239,8 @@ def test_simulate_chain_is_exported_lazily():
 def test_a_0d_array_is_a_scalar():
     import numpy as np
 
-    from granlib.chain import simulate_chain
-    from granlib.single import simulate_single
+    from granlib.models.chain import simulate_chain
+    from granlib.models.single import simulate_single
 
     assert simulate_single(np.array(30.0), np.array(-3.0)).stopping_time == \
         simulate_single(30.0, -3.0).stopping_time
@@ -251,7 +251,7 @@ def test_a_0d_array_is_a_scalar():
 @pytest.mark.parametrize("value", [{80.0, 45.0}, frozenset({80.0, 45.0}),
                                    {80.0: 1, 45.0: 2}, {80.0: 1, 45.0: 2}.keys()])
 def test_an_unordered_collection_is_refused_in_one_line(value):
-    from granlib.chain import Chain, simulate_chain
+    from granlib.models.chain import Chain, simulate_chain
     from granlib.params import ParameterError
 
     with pytest.raises(ParameterError, match=r"^q0 must be a list of 2 numbers, one per link, "
@@ -299,7 +299,7 @@ def test_the_mean_says_over_how_many_draws(capsys):
 
 def test_the_estimate_of_a_large_study_is_the_calibrated_one():
     from granlib.cli import CONFIRM_SECONDS
-    from granlib.sweep import estimate_seconds
+    from granlib.studies.sweep import estimate_seconds
 
     # uq single --n-base 16384: 131 072 runs, measured at 69 s on 2 processes; the old
     # estimate said 21.8 min and demanded --yes
@@ -317,7 +317,7 @@ def test_sigint_stays_blocked_through_a_workers_start():
     script = textwrap.dedent("""
         import signal
         from multiprocessing import popen_spawn_posix
-        from granlib.sweep import WorkerPool
+        from granlib.studies.sweep import WorkerPool
         masks = []
         real = popen_spawn_posix.Popen._launch
         def launch(self, process_obj):

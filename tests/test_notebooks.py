@@ -170,7 +170,7 @@ def _papermill(tmp_path, parameters):
 
 
 def test_papermill_new_impact_velocity(tmp_path):
-    from granlib.single import simulate_single
+    from granlib.models.single import simulate_single
 
     nb = _papermill(tmp_path, {"impact_velocities": [-2.0]})
     values = glued_values(nb)
@@ -229,8 +229,8 @@ def _expected(name, parameters):
     """What granlib computes, in this process, for the run's chosen method."""
     method = parameters["method"]
     if name == "single_pendulum":
+        from granlib.models.single import simulate_single
         from granlib.params import SinglePendulum
-        from granlib.single import simulate_single
 
         model = SinglePendulum(**{k: parameters[k] for k in ("m", "L", "d_c", "rho", "g")
                                   if k in parameters})
@@ -238,7 +238,7 @@ def _expected(name, parameters):
                                 step=parameters.get("step", 2e-5),
                                 t_max=parameters.get("t_max", 2.0))
                 for v in parameters["impact_velocities"]]
-    from granlib.double import simulate_double
+    from granlib.models.double import simulate_double
     from granlib.params import DoublePendulum
 
     model = DoublePendulum(**{k: parameters[k] for k in ("m1", "m2", "L1", "L2", "d_c", "rho",

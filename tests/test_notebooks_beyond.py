@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from granlib import reference
-from granlib.double import simulate_double
-from granlib.single import simulate_single
+from granlib.models.double import simulate_double
+from granlib.models.single import simulate_single
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"

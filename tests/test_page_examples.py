@@ -124,7 +124,7 @@ def test_python_block_in_a_kernel(page, index, text, tmp_path):
 def _grid_size(argv) -> int:
     """Cases of a ``sweep`` command line (its axes multiplied), from granlib's own parser."""
     from granlib.cli import _join_negative_values, build_parser
-    from granlib.sweep import parse_axis, parse_list_axis
+    from granlib.studies.sweep import parse_axis, parse_list_axis
 
     args = build_parser().parse_args(_join_negative_values(argv))
     size = 1
@@ -152,28 +152,28 @@ def is_cheap(argv) -> bool:
 def dry_run(argv) -> str:
     """Check a granlib command line without computing it: parse it, then check the values as
     the command does before it starts.  Returns what was checked."""
-    from granlib.cases import validate_case
     from granlib.cli import _chain_inputs, _inputs, _join_negative_values, build_parser
+    from granlib.studies.cases import validate_case
 
     args = build_parser().parse_args(_join_negative_values(argv))
     if args.command == "sweep":
         if args.scheduler is not None:
             return "parsed (a Dask cluster is not started)"
-        from granlib.sweep import checked_grid
+        from granlib.studies.sweep import checked_grid
 
         order = getattr(args, "axis_order", None) or []
         cases, _ = checked_grid(args.model, {n: getattr(args, n) for n in order}, args.method,
                                 args.until_rest)
         return f"parsed, the {len(cases)} cases checked"
     if args.command == "uq":
-        from granlib.cases import COEFFICIENTS
-        from granlib.uncertainty import check_n_base, factors
+        from granlib.studies.cases import COEFFICIENTS
+        from granlib.studies.uncertainty import check_n_base, factors
 
         case = _chain_inputs(args) if args.model == "chain" else _inputs(args, args.model)
         validate_case(args.model, case, args.method, False)
         check_n_base(args.n_base)
         if args.model == "chain":
-            from granlib.uncertainty import resolve_chain
+            from granlib.studies.uncertainty import resolve_chain
 
             links = resolve_chain(case)["n"]
         else:
@@ -182,7 +182,7 @@ def dry_run(argv) -> str:
                 args.rel_range, args.distribution, links)
         return "parsed, the case and the study's inputs checked"
     if args.command == "rerun":
-        from granlib import rerun
+        from granlib.chapters import rerun
 
         values = rerun.read_parameters(args.yaml, args.pairs, args.files)
         rerun._check(args.chapter, values, ROOT)
@@ -256,7 +256,7 @@ def test_shown_output_is_what_the_command_prints(page, text, tmp_path):
 
 def test_sweep_from_an_unguarded_script(tmp_path):
     script = tmp_path / "unguarded.py"
-    script.write_text("from granlib.sweep import sweep_rows\n"
+    script.write_text("from granlib.studies.sweep import sweep_rows\n"
                       "print('start')\n"
                       "rows = sweep_rows('single', {'dq0': '-3:-1:5'}, jobs=2)\n"
                       "print([summary['status'] for _, summary in rows])\n", encoding="utf-8")

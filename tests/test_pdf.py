@@ -253,7 +253,7 @@ def test_bibliography_and_indices():
     for heading in ("bibliography", "python module index", "index"):
         assert heading in text, f"no {heading!r} in the PDF"
     assert "impact of a planar kinematic chain with granular matter" in text
-    assert "granlib.forces" in text and "resistance_force" in text  # the API reference
+    assert "granlib.models.forces" in text and "resistance_force" in text  # the API reference
 
 
 @pytest.mark.parametrize("notebook", ["single_pendulum", "double_pendulum"])

@@ -1,8 +1,8 @@
-"""Tests of granlib/plotting.py's text helpers: the numbers the tables of the book show."""
+"""Tests of granlib/chapters/plotting.py's text helpers: the numbers the tables of the book show."""
 
 import pytest
 
-from granlib.plotting import microseconds_from, seconds_fine, tex_number
+from granlib.chapters.plotting import microseconds_from, seconds_fine, tex_number
 
 
 @pytest.mark.parametrize("value,text", [(0.389631000, "0.389631"), (0.4302586512, "0.430258651"),

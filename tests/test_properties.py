@@ -24,12 +24,12 @@ import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from granlib.double import pack as pack_double
-from granlib.double import simulate_double, tip_velocity
-from granlib.energy import TERMS, audit_double, audit_single
+from granlib.models.double import pack as pack_double
+from granlib.models.double import simulate_double, tip_velocity
+from granlib.models.single import pack, simulate_single, tip_state
 from granlib.params import DoublePendulum, ResistanceCoefficients, SinglePendulum
-from granlib.single import pack, simulate_single, tip_state
 from granlib.solvers.integrators import STATUS_MESSAGES
+from granlib.studies.energy import TERMS, audit_double, audit_single
 from granlib.symbolic import _generated as gen
 
 

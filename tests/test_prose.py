@@ -1,4 +1,5 @@
-"""granlib.prose: every generated sentence says what its numbers say, over many parameter sets.
+"""granlib.chapters.prose: every generated sentence says what its numbers say, over many parameter
+sets.
 
 The cases are drawn by hypothesis (any order, any durations, stops missing), and real runs of
 the single pendulum at angles and speeds far from the paper's (the re-run that once printed
@@ -16,7 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from granlib.prose import (
+from granlib.chapters.prose import (
     StoppedCase,
     angle_summary,
     one_sided_change,
@@ -133,7 +134,7 @@ def test_one_sided_change_is_the_larger_single_move():
                                         (45.0, (-5.0, -3.0, -1.0)), (20.0, (-1.0, -0.5, -0.05)),
                                         (70.0, (-6.0, -2.0))])
 def test_sentences_follow_real_runs(q0, rates_):
-    from granlib.single import simulate_single
+    from granlib.models.single import simulate_single
 
     cases = []
     for v in rates_:

@@ -19,10 +19,10 @@ import time
 import numpy as np
 import pytest
 
-from granlib import chapter_params, sweep
-from granlib.cases import run_case
+from granlib.chapters import chapter_params
 from granlib.cli import main
-from granlib.double import simulate_double
+from granlib.models.double import simulate_double
+from granlib.models.single import simulate_single
 from granlib.params import (
     MAX_FIXED_STEPS,
     DoublePendulum,
@@ -30,8 +30,9 @@ from granlib.params import (
     ResistanceCoefficients,
     SinglePendulum,
 )
-from granlib.single import simulate_single
 from granlib.solvers.integrators import REST_MESSAGES, STATUS_MESSAGES
+from granlib.studies import sweep
+from granlib.studies.cases import run_case
 
 NAN, INF = math.nan, math.inf
 
@@ -245,7 +246,7 @@ def test_sweep_rejects_bad_output(tmp_path):
     (dict(names=("beta", "gamma")), "gamma"),
 ])
 def test_coefficient_sensitivity_rejects(kwargs, name):
-    from granlib.sensitivity import coefficient_sensitivity
+    from granlib.studies.sensitivity import coefficient_sensitivity
 
     raises_naming(coefficient_sensitivity, name, kind="single", **kwargs)
 
@@ -501,7 +502,7 @@ def test_events_solver_failure_is_a_status():
     # traceback, for the double pendulum and for the same chain of two links
     from dataclasses import replace
 
-    from granlib.chain import Chain, simulate_chain
+    from granlib.models.chain import Chain, simulate_chain
     from granlib.params import ResistanceCoefficients
 
     coefficients = replace(ResistanceCoefficients(), lambda_withdraw=1e3)
@@ -579,11 +580,12 @@ DOUBLE_NOTEBOOK = dict(q10_deg=75.0, q20_deg=45.0, impact_velocities=[[-5.0, -5.
 
 
 def test_the_notebook_methods_are_the_librarys(monkeypatch):
-    import granlib.double
+    import granlib.models.double
 
     assert validate_model_chapter("double", DOUBLE_NOTEBOOK | {"method": "heun"})
     # one list of methods: a method added to the model is a method of the notebook
-    monkeypatch.setattr(granlib.double, "METHODS", granlib.double.METHODS + ("fancy",))
+    double = granlib.models.double
+    monkeypatch.setattr(double, "METHODS", double.METHODS + ("fancy",))
     monkeypatch.setattr(chapter_params, "_CACHE", {})  # the schema, built again, reads it
     assert validate_model_chapter("double", DOUBLE_NOTEBOOK | {"method": "fancy"})
 
@@ -591,17 +593,17 @@ def test_the_notebook_methods_are_the_librarys(monkeypatch):
 def test_a_notebook_parameter_is_checked_by_the_library(monkeypatch):
     import functools
 
-    import granlib.single
+    import granlib.models.single
 
     calls = []
-    real = granlib.single.check_arguments
+    real = granlib.models.single.check_arguments
 
     @functools.wraps(real)
     def spy(*args, **kwargs):
         calls.append(kwargs)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(granlib.single, "check_arguments", spy)
+    monkeypatch.setattr(granlib.models.single, "check_arguments", spy)
     validate_model_chapter("single", dict(q0_deg=30.0, impact_velocities=[-3.0, -1.0],
                                                 m=10.0, L=0.5, d_c=0.0254, rho=2460.0, g=9.8,
                                                 method="euler", step=2e-5, t_max=0.7))

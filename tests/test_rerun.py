@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from granlib import rerun as rr
+from granlib.chapters import rerun as rr
 from granlib.params import ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,7 +91,7 @@ def test_page_states_the_parameters_at_its_top(single_rerun):
 
 
 def test_page_shows_the_new_case(single_rerun):
-    from granlib.single import simulate_single
+    from granlib.models.single import simulate_single
 
     html = _page(single_rerun)
     page = Path(single_rerun[0].stdout.strip())
@@ -222,7 +222,7 @@ def _running_last_cell(path: Path) -> bool:
 DRIVER = """
 import sys
 from pathlib import Path
-import granlib.rerun as rerun
+import granlib.chapters.rerun as rerun
 rerun.ROOT = Path(sys.argv[1])  # the repository of the command
 from granlib.cli import main
 sys.exit(main(["rerun", "energy", "--no-html", "--out", sys.argv[2]]))

@@ -15,10 +15,10 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from granlib import sweep
-from granlib.cases import model_version
 from granlib.cli import main
 from granlib.params import ParameterError
+from granlib.studies import sweep
+from granlib.studies.cases import model_version
 
 
 def fresh(tmp_path, name, kind, axes, **kw):
@@ -288,7 +288,7 @@ def test_the_issue_example_recomputes_the_edited_stopping_time(tmp_path, capsys)
 
 
 def test_an_uncertainty_study_does_not_reuse_an_edited_stopping_time(tmp_path):
-    from granlib.uncertainty import run_study
+    from granlib.studies.uncertainty import run_study
 
     out = tmp_path / "C.csv"
     first = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1, csv=out)

@@ -26,9 +26,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granlib.double import simulate_double, tip_velocity
+from granlib.models.double import simulate_double, tip_velocity
+from granlib.models.single import simulate_single
 from granlib.params import DoublePendulum
-from granlib.single import simulate_single
 
 H = 1e-6
 

@@ -1,10 +1,10 @@
-"""Tests of granlib/sensitivity.py."""
+"""Tests of granlib/studies/sensitivity.py."""
 
 import pytest
 
-from granlib.cases import run_case
 from granlib.params import ParameterError
-from granlib.sensitivity import coefficient_sensitivity
+from granlib.studies.cases import run_case
+from granlib.studies.sensitivity import coefficient_sensitivity
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +67,7 @@ def test_a_bar_end_without_a_stopping_time_is_reported_not_raised():
 
 
 def test_nominal_case_without_a_stopping_time_names_its_status():
-    from granlib.sensitivity import NoStoppingTime
+    from granlib.studies.sensitivity import NoStoppingTime
 
     with pytest.raises(NoStoppingTime, match="t_max reached") as info:
         coefficient_sensitivity("single", {"dq0": -3.0, "t_max": 0.1})

@@ -139,7 +139,7 @@ def test_a_long_run_computes_on_a_worker(tmp_path, command):
 # in one compiled call) by the test; a helper process sends the signal 0.2 s into that call.
 _IN_PROCESS = textwrap.dedent("""
     import os, subprocess, sys
-    import granlib.single as single
+    import granlib.models.single as single
 
     real = single.simulate_single
 

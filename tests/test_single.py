@@ -1,4 +1,4 @@
-"""Tests of granlib/single.py: Eq. (5), the two methods, the paper's stopping times."""
+"""Tests of granlib/models/single.py: Eq. (5), the two methods, the paper's stopping times."""
 
 import math
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from granlib import reference
+from granlib.models.single import pack, simulate_single, tip_state
 from granlib.params import ParameterError, SinglePendulum
-from granlib.single import pack, simulate_single, tip_state
 
 CASES = sorted(reference.SINGLE_STOPPING_TIMES.items())
 
@@ -127,7 +127,7 @@ def test_bad_input_names_the_parameter(kwargs, match):
 @pytest.mark.parametrize("dq0,paper", CASES)
 def test_papers_stops_are_turning_points(exact, dq0, paper):
     # at the paper's stopping time gravity exceeds what the static resistance can hold
-    from granlib.single import holding_torque_range
+    from granlib.models.single import holding_torque_range
     r = exact[dq0]
     assert r.extras["stop_kind"] == "turning point"
     p = pack(SinglePendulum(), math.radians(30))
@@ -142,7 +142,7 @@ def to_rest():
 
 @pytest.mark.parametrize("dq0,paper", CASES)
 def test_until_rest_ends_held_by_the_static_resistance(to_rest, dq0, paper):
-    from granlib.single import holding_torque_range
+    from granlib.models.single import holding_torque_range
     r = to_rest[dq0]
     rest = r.extras["rest_time"]
     assert rest is not None and rest > r.stopping_time

@@ -1,4 +1,4 @@
-"""Tests of granlib/sweep.py: grids, atomic CSV, resume, determinism."""
+"""Tests of granlib/studies/sweep.py: grids, atomic CSV, resume, determinism."""
 
 import csv
 import os
@@ -6,10 +6,10 @@ import stat
 
 import pytest
 
-from granlib import cases, sweep
 from granlib.cli import main
+from granlib.models.single import simulate_single
 from granlib.params import ParameterError
-from granlib.single import simulate_single
+from granlib.studies import cases, sweep
 
 
 def test_parse_axis_forms():

@@ -1,12 +1,12 @@
-"""granlib.thresholds.exit_speed: the bracket it returns is the one the runs show."""
+"""granlib.studies.thresholds.exit_speed: the bracket it returns is the one the runs show."""
 
 from __future__ import annotations
 
 import pytest
 
+from granlib.models.single import simulate_single
 from granlib.params import ParameterError
-from granlib.single import simulate_single
-from granlib.thresholds import LEFT_BED, exit_speed
+from granlib.studies.thresholds import LEFT_BED, exit_speed
 
 
 @pytest.mark.parametrize("q0", [20.0, 30.0])

@@ -1,5 +1,5 @@
-"""granlib.uncertainty and ``python -m granlib uq``: the sample, the indices on a function whose
-indices are known, the chapter's headline results at a small fixed-seed sample, the command
+"""granlib.studies.uncertainty and ``python -m granlib uq``: the sample, the indices on a function
+whose indices are known, the chapter's headline results at a small fixed-seed sample, the command
 line (output, CSV, resume, bad input, signals)."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import pytest
 
 from granlib.cli import main
 from granlib.params import ParameterError
-from granlib.uncertainty import (
+from granlib.studies.uncertainty import (
     DEFAULT_RANGE,
     Factor,
     IndicesUndefined,

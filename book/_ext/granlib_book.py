@@ -17,8 +17,8 @@ margin.  Such tables get column widths from their body cells (headers wrap above
 sphinx-jupyterbook-latex numbers figures and equations per chapter in a book with parts
 ("(4.5)"); the HTML numbers them through the book ("(5)"), and so does the PDF again.
 The directive ``chapter-parameters NAME`` is the table of a re-runnable chapter's parameters,
-generated from ``granlib.chapter_params`` (the records the notebooks and ``python -m granlib
-rerun`` check the values with), so the page on re-running cannot fall behind the notebooks.
+generated from ``granlib.chapters.chapter_params`` (the records the notebooks and ``python -m
+granlib rerun`` check the values with), so the page on re-running cannot fall behind the notebooks.
 An output that only a browser can show (an animation, an interactive plot: IPython's ``HTML``
 object) falls back in print on its text form, ``<IPython.core.display.HTML object>``; the PDF
 says instead that the output is in the HTML edition.
@@ -136,14 +136,14 @@ class CitationCff(SphinxDirective):
 
 class ChapterParameters(SphinxDirective):
     """``chapter-parameters NAME``: the table of a chapter's parameters (name, type, default,
-    allowed range, unit, meaning), generated from :mod:`granlib.chapter_params` -- the records
-    the notebook's validation cell and ``python -m granlib rerun`` check the values with."""
+    allowed range, unit, meaning), generated from :mod:`granlib.chapters.chapter_params` -- the
+    records the notebook's validation cell and ``python -m granlib rerun`` check the values with."""
 
     required_arguments = 1
     has_content = False
 
     def run(self) -> list[nodes.Node]:
-        import granlib.chapter_params as schema
+        import granlib.chapters.chapter_params as schema
 
         self.env.note_dependency(schema.__file__)
         try:
@@ -328,8 +328,8 @@ def _table(headers, rows, widths, code=(), classes=()) -> nodes.table:
 
 class RunStatuses(SphinxDirective):
     """The statuses of a run and their messages, read from granlib (one source): the
-    paper's stop (``granlib.solvers.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the end
-    of a run followed to rest (``REST_MESSAGES``)."""
+    paper's stop (``granlib.solvers.integrators.STATUS_MESSAGES``) or, with ``:table: rest``, the
+    end of a run followed to rest (``REST_MESSAGES``)."""
 
     option_spec = {"table": lambda text: text.strip()}
 

@@ -2,7 +2,7 @@
  *
  * Reads the data the build computed with granlib (one JSON block, #granlib-explore-data) and
  * the models' equations generated from granlib's sympy derivations (window.GranlibSingleModel
- * and window.GranlibDoubleModel, written by granlib.explore.single_model_js and
+ * and window.GranlibDoubleModel, written by granlib.chapters.explore.single_model_js and
  * double_model_js), and draws with the plotly bundle served from the book's own _static folder.
  *
  * Single pendulum: any impact case is simulated here -- the generated right-hand side, Eq. (5)
@@ -56,7 +56,7 @@
     return [q + h / 6 * (dq + 2 * v2 + 2 * v3 + v4), dq + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)];
   }
 
-  /** The three ends of a phase (granlib.single._events_phase), each positive inside it:
+  /** The three ends of a phase (granlib.models.single._events_phase), each positive inside it:
    * q' leaves its side ("q' = 0"), q leaves its side ("q = 0", the vertical), the tip rises
    * above the surface by more than round-off ("leave"). sign(V_Ex) = sign(q'),
    * sign(V_Ez) = -sign(q') sign(q). */
@@ -122,7 +122,7 @@
     return {status: 1, t: t, y: y, reason: "t_max", ts: ts, qs: qs, dqs: dqs};
   }
 
-  /** granlib.single.stop_kind: "rest" if the static resistance can hold the rod at q. */
+  /** granlib.models.single.stop_kind: "rest" if the static resistance can hold the rod at q. */
   function stopKind(q, q0) {
     const z = M.kinematics(q, 0, P.L, q0)[0];
     const d = M.dynamics(q, 0, P.m, P.L, q0, P.g);
@@ -140,9 +140,9 @@
     return (lowest <= -torqueG && -torqueG <= highest) ? "rest" : "turning point";
   }
 
-  /** The paper's two phases, plunging then withdrawing (granlib.single.simulate_single with
+  /** The paper's two phases, plunging then withdrawing (granlib.models.single.simulate_single with
    * method "events", its right-hand side integrated here with RK4 at step h).  Returns
-   * {status, tStop (s or null), stop (code of granlib.explore.STOP_KINDS), t, q (deg), dq}. */
+   * {status, tStop (s or null), stop (code of granlib.chapters.explore.STOP_KINDS), t, q (deg), dq}. */
   function simulateSingle(q0Deg, dq0, h, every) {
     h = h || P.step;
     every = every || 5;
@@ -182,7 +182,7 @@
     return [(r1 * a22 - a12 * r2) / det, (a11 * r2 - a21 * r1) / det];
   }
 
-  /** granlib.double.regime_terms: everything a regime needs at state y. */
+  /** granlib.models.double.regime_terms: everything a regime needs at state y. */
   function regimeTerms(y, q10, q20, mx, mz) {
     const [q1, q2, dq1, dq2] = y;
     const [a11, a12, a21, a22, b1, b2, B11, B12, B21, B22] = DM.dynamics(
@@ -355,9 +355,9 @@
 
   const STATUS_STOP = 0, STATUS_TMAX = 1, STATUS_LEFT = 2, STATUS_SWITCHES = 3, STATUS_JOINT = 7;
 
-  /** The double pendulum from impact to the paper's stopping time (granlib.double
+  /** The double pendulum from impact to the paper's stopping time (granlib.models.double
    * .simulate_double, method "events", each regime integrated here with RK4 at step h).
-   * Returns {status, tStop, stop (code of granlib.explore.STOP_KINDS), t, q1, q2 (deg), dq1,
+   * Returns {status, tStop, stop (code of granlib.chapters.explore.STOP_KINDS), t, q1, q2 (deg), dq1,
    * dq2, phases [{regime, start, end}]}. */
   function simulateDouble(q10Deg, q20Deg, dq10, dq20, h, every) {
     h = h || DP.step;
@@ -755,7 +755,7 @@
 
   // ---- the double pendulum: the build's grid ----------------------------------------
 
-  /** The double pendulum's curves (granlib.explore.pack_curves): base64 of gzip, inflated
+  /** The double pendulum's curves (granlib.chapters.explore.pack_curves): base64 of gzip, inflated
    * by the browser's own DecompressionStream.  Returns cell index -> [q1, q2, q1', q2']. */
   async function unpackCurves(block, cases, samples) {
     const bytes = Uint8Array.from(atob(block), c => c.charCodeAt(0));
@@ -842,7 +842,7 @@
 
     function noImpact() {
       const q1 = ca1.value * DEG, q2 = ca2.value * DEG;
-      // granlib.double.validate_impact: the tip must move into the bed (dz_tip/dt > 0)
+      // granlib.models.double.validate_impact: the tip must move into the bed (dz_tip/dt > 0)
       return !(DM.kinematics(q1, q2, c1.value, c2.value, L1, L2, q1, q2)[3] > 0);
     }
 

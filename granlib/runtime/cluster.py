@@ -1,7 +1,7 @@
 """Cases on a Dask distributed cluster: the executor behind ``--scheduler ADDRESS``.
 
-A sweep (:mod:`granlib.sweep`) or an uncertainty study (:mod:`granlib.uncertainty`) normally
-runs its cases on local worker processes.  Given the address of a Dask scheduler
+A sweep (:mod:`granlib.studies.sweep`) or an uncertainty study (:mod:`granlib.studies.uncertainty`)
+normally runs its cases on local worker processes.  Given the address of a Dask scheduler
 (``tcp://host:8786``) it sends them to the cluster's workers instead:
 
 * cases go in batches (about eight per worker, at most :data:`MAX_BATCH` cases each), so the
@@ -11,7 +11,7 @@ runs its cases on local worker processes.  Given the address of a Dask scheduler
 * a worker that dies takes no case with it: the scheduler gives its unfinished batches to the
   other workers (up to Dask's ``allowed-failures`` deaths per batch, then the run stops with an
   error and writes no file);
-* every worker must run the same granlib model (:func:`granlib.cases.model_version`) as this
+* every worker must run the same granlib model (:func:`granlib.studies.cases.model_version`) as this
   process: a batch computed by another version is refused, since its rows would be labelled
   with this version.
 
@@ -183,12 +183,12 @@ def run_on_cluster(address: str, func, work: list, done=None, version=None) -> l
     progress bar's update).
 
     ``func`` must be importable on the workers (a module-level function of granlib) and
-    should not raise (``granlib.sweep._row`` turns an exception into a row).  ``version``, an
-    importable function of no argument (the sweeps pass :func:`granlib.cases.model_version`),
-    is called here and on every worker, and a worker whose answer differs stops the run: its
-    rows would come from other model code.  None: no such check.  Raises
-    :class:`~granlib.params.ParameterError` when the scheduler cannot be reached, does not
-    answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (``_probe``), has no
+    should not raise (``granlib.studies.sweep._row`` turns an exception into a row).  ``version``,
+    an importable function of no argument (the sweeps pass
+    :func:`granlib.studies.cases.model_version`), is called here and on every worker, and a worker
+    whose answer differs stops the run: its rows would come from other model code.  None: no such
+    check.  Raises :class:`~granlib.params.ParameterError` when the scheduler cannot be reached,
+    does not answer as a Dask scheduler within :data:`CONNECT_TIMEOUT` s (``_probe``), has no
     worker or a worker runs another granlib model; :class:`ClusterError` when the scheduler
     is lost mid-run; and RuntimeError when a batch is lost for good (it killed worker after
     worker).  Dask's own log lines are held back meanwhile: the exception says it all.

@@ -10,7 +10,7 @@ script without a ``__main__`` guard (spawned workers do not run it again).  Work
 parent's compiled kernels, for the studies a notebook runs).  :func:`map_in_order` is the pool
 as a ``map``.
 
-Moved out of :mod:`granlib.sweep`, which still exports the names it always did.
+Moved out of :mod:`granlib.studies.sweep`, which still exports the names it always did.
 """
 
 from __future__ import annotations

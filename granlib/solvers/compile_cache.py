@@ -7,7 +7,7 @@ cached closure on the pickle of its cell contents (``numba.core.caching._CacheIm
 pickles with a random id of its process, and a Python function in a cell pickles with its code
 object's constants, whose sharing (and so the pickle's memo references) differs between a module
 compiled from source and one loaded from its ``.pyc``.  Measured on numba 0.68: the tableau run
-of :mod:`granlib.interpretations` was compiled afresh in every process (6.7 s of CPU each, a
+of :mod:`granlib.studies.interpretations` was compiled afresh in every process (6.7 s of CPU each, a
 new entry in its cache index each time), and each chain kernel of 2 to 6 links twice, once per
 kind of import (``make book`` right after a clone compiles from source).
 

@@ -2,8 +2,8 @@ r"""The exact, event-driven method for a chain of n >= 2 links (the double pendu
 
 A model is described to this module by a :class:`RegimeModel`: its compiled *regime terms*
 (below), its right-hand side, its kinematics and, for the projection at a switch, its mass
-matrix and the Jacobian of E.  :mod:`granlib.double` (closed-form 2 x 2 terms) and
-:mod:`granlib.chain` (terms generated for any n) both run on this one engine.
+matrix and the Jacobian of E.  :mod:`granlib.models.double` (closed-form 2 x 2 terms) and
+:mod:`granlib.models.chain` (terms generated for any n) both run on this one engine.
 
 The motion is split into smooth *regimes* ``(mode_x, mode_z)``, each mode in {+1, -1, 0}.
 A mode of +-1 says the component of V_E has that sign and the force component follows the

@@ -100,7 +100,7 @@ def put_column(a, k, y):
 
 
 # inlined as numba IR before typing (not a typed overload's inlining, which retypes the caller
-# at each call site: granlib.double says more)
+# at each call site: granlib.models.double says more)
 @numba.njit(inline="always")
 def track_extremes(y, z, ext, z_best):
     """Keep in ``ext`` (m, 2m + 1) the states of smallest and largest ``y[j]`` (columns 2j,

@@ -7,8 +7,8 @@ from them.
 * :mod:`granlib.symbolic.codegen` -- those expressions written as plain Python functions
   (``python -m granlib.symbolic.codegen`` regenerates them; a test checks they are current);
 * ``_generated`` and ``_generated_chain`` -- the generated modules themselves, which the
-  compiled kernels (:mod:`granlib.kernels`, :mod:`granlib.dynamics`), the sketches and the
-  energy audit import.
+  compiled kernels (:mod:`granlib.models.kernels`, :mod:`granlib.models.dynamics`), the sketches
+  and the energy audit import.
 
 Nothing here imports the rest of granlib: the models, methods and studies import this layer,
 never the other way round.

@@ -5,7 +5,7 @@ The signs of V_E are evaluated by ``sign()`` at every stage (Mathematica's ``Fix
 where every ``|q_i'|`` is below the threshold.  Tableaux: explicit Euler (Euler, 1768),
 Heun's explicit trapezoid (Heun, 1900), classical RK4 (Kutta, 1901); Hairer, Norsett &
 Wanner, *Solving ODEs I*, II.1.  :func:`runner` compiles the loop once per n on the chain's
-:func:`granlib.dynamics.kernels`.
+:func:`granlib.models.dynamics.kernels`.
 """
 
 from __future__ import annotations
@@ -16,14 +16,14 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
-from .dynamics import kernels
-from .solvers.compile_cache import jit
-from .solvers.integrators import (
+from ..solvers.compile_cache import jit
+from ..solvers.integrators import (
     ENERGY_CHECK_EVERY,
     JOINT_IN_BED,
     put_column,
     track_extremes,
 )
+from .dynamics import kernels
 
 __all__ = ["SCHEMES", "runner", "JOINT_IN_BED"]
 
@@ -44,7 +44,7 @@ def runner(n: int):
     q_i' and of the deepest tip over every step.  The last step is shortened to end at t_max.
     """
     k = kernels(n)
-    # plain (register_jitable) functions only in the closures: see granlib.dynamics
+    # plain (register_jitable) functions only in the closures: see granlib.models.dynamics
     rate_into, state_info = k.rate_into, k.info_of
     joint_depth = k.joint_depth_of
     size = 2 * n
@@ -77,7 +77,7 @@ def runner(n: int):
         for j in range(size):
             out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
 
-    # a name of its own for this n (granlib.dynamics._impl_for)
+    # a name of its own for this n (granlib.models.dynamics._impl_for)
     finish_step.__qualname__ = finish_step.__name__ = f"chain{n}_finish_step_impl"
     finish_step = register_jitable(finish_step)
 

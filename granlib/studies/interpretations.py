@@ -17,13 +17,13 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from . import forces
-from .params import SinglePendulum
-from .single import PAPER_PHASES, PAPER_RATE_ZERO
-from .solvers.integrators import RK4_TABLEAU, event
-from .symbolic import _generated as gen
-from .symbolic.codegen import plain_symbols
-from .symbolic.derivation import derive_single, t
+from ..models import forces
+from ..models.single import PAPER_PHASES, PAPER_RATE_ZERO
+from ..params import SinglePendulum
+from ..solvers.integrators import RK4_TABLEAU, event
+from ..symbolic import _generated as gen
+from ..symbolic.codegen import plain_symbols
+from ..symbolic.derivation import derive_single, t
 
 __all__ = ["READINGS", "TABLEAUX", "stopping_time_under", "double_stopping_time_with"]
 
@@ -128,8 +128,8 @@ TABLEAUX = {
 
 
 def _make_tableau_run():
-    from .double import rhs_sign
-    from .solvers.compile_cache import jit
+    from ..models.double import rhs_sign
+    from ..solvers.compile_cache import jit
 
     @jit
     def run(y0, h, t_max, p, threshold, A, b):
@@ -163,8 +163,8 @@ def double_stopping_time_with(tableau: str, dq: float, step: float = 1e-6,
     """The paper's double-pendulum fixed-step run (q10 = 75, q20 = 45 deg, q10' = q20' = dq)
     with the explicit Runge-Kutta method ``tableau`` (a key of :data:`TABLEAUX`)."""
     global _TABLEAU_RUN
-    from .double import pack
-    from .params import DoublePendulum
+    from ..models.double import pack
+    from ..params import DoublePendulum
 
     if _TABLEAU_RUN is None:
         _TABLEAU_RUN = _make_tableau_run()

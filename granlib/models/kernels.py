@@ -1,15 +1,15 @@
 """Compiled (numba) versions of the generated model functions and of the force law.
 
 Nothing here is new physics: each name is :func:`granlib.solvers.compile_cache.jit` applied to a
-function of ``granlib.symbolic._generated`` (derived with sympy) or :mod:`granlib.forces` (Eq.
-1-4), so that the right-hand sides and the fixed-step loops can call them in nopython mode.
+function of ``granlib.symbolic._generated`` (derived with sympy) or :mod:`granlib.models.forces`
+(Eq. 1-4), so that the right-hand sides and the fixed-step loops can call them in nopython mode.
 """
 
 from __future__ import annotations
 
+from ..solvers.compile_cache import jit
+from ..symbolic import _generated as gen
 from . import forces
-from .solvers.compile_cache import jit
-from .symbolic import _generated as gen
 
 # The force law is register_jitable: the plain functions are usable in nopython code as is.
 sign = forces.sign

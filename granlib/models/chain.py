@@ -4,15 +4,15 @@ State ``y = (q_1 ... q_n, q_1' ... q_n')`` (rad, rad/s), angles from the downwar
 in the paper; the tip of the last link strikes the bed and the resistance of Eq. (1)-(4) acts
 at E on its immersed part.  This module holds the chain's record (:class:`Chain`), the
 validation of a case and the driver :func:`simulate_chain`; the equations are in
-:mod:`granlib.dynamics` (generated from the sympy derivation for every n up to 6) and the
+:mod:`granlib.models.dynamics` (generated from the sympy derivation for every n up to 6) and the
 methods in their own modules:
 
 ``events`` (default)
     Exact, event-driven, with sliding and sticking regimes per velocity component of E
     (:mod:`granlib.solvers.events`).  For one link, the single pendulum's own method
-    (:func:`granlib.single.simulate_single`).
+    (:func:`granlib.models.single.simulate_single`).
 ``euler``, ``heun``, ``rk4``
-    Fixed step, Sign[V_E] at every stage (:mod:`granlib.fixed_step`), stopping at the first
+    Fixed step, Sign[V_E] at every stage (:mod:`granlib.models.fixed_step`), stopping at the first
     step end where every ``|q_i'|`` is below the threshold.  For one link, only ``euler``,
     the paper's single-pendulum method with its two phases.
 
@@ -35,10 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamics import HEAD as _HEAD
-from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
-from .fixed_step import SCHEMES, runner
-from .params import (
+from ..params import (
     PHYSICAL_RANGE,
     ParameterError,
     ResistanceCoefficients,
@@ -50,10 +47,10 @@ from .params import (
     check_run_options,
     check_sequence,
 )
-from .solvers import events
-from .solvers.compile_cache import jit
-from .solvers.events import RegimeModel
-from .solvers.integrators import (
+from ..solvers import events
+from ..solvers.compile_cache import jit
+from ..solvers.events import RegimeModel
+from ..solvers.integrators import (
     JOINT_IN_BED,
     REST_MESSAGES,
     Phase,
@@ -61,14 +58,17 @@ from .solvers.integrators import (
     SimulationResult,
     instability_tolerance,
 )
+from .dynamics import HEAD as _HEAD
+from .dynamics import MAX_LINKS, chain_terms, kernels, offsets
+from .fixed_step import SCHEMES, runner
 
 __all__ = ["Chain", "simulate_chain", "check_arguments", "stop_kind", "stop_summary",
            "fixed_step_run", "state_info", "joint_depths", "regime_terms", "kinematics",
            "regime_model", "tip_rate", "METHODS", "ALL_METHODS", "MAX_LINKS",
            "JOINT_IN_BED", "compiled_regime", "COMPILED_SOLVER"]
-# chain_terms is granlib.dynamics' (imported above, documented there): listed here, Sphinx's
-# viewcode took granlib.chain for the home of every name of dynamics.py, and its source page
-# linked to anchors that do not exist (granlib.chain.kernels, .Kernels, .terms_size)
+# chain_terms is granlib.models.dynamics' (imported above, documented there): listed here, Sphinx's
+# viewcode took granlib.models.chain for the home of every name of dynamics.py, and its source page
+# linked to anchors that do not exist (granlib.models.chain.kernels, .Kernels, .terms_size)
 
 #: Fixed-step methods and the code of their step in the compiled loop.
 METHODS = SCHEMES
@@ -76,7 +76,7 @@ METHODS = SCHEMES
 #: Every method, the exact one first (the default).
 ALL_METHODS = ("events", "euler", "heun", "rk4")
 
-#: The methods of one link: the single pendulum's (:mod:`granlib.single`).
+#: The methods of one link: the single pendulum's (:mod:`granlib.models.single`).
 ONE_LINK_METHODS = ("events", "euler")
 
 #: Largest fixed step accepted (s).
@@ -85,7 +85,7 @@ MAX_STEP = 1e-4
 #: Largest |impact angular velocity| accepted (rad/s).
 DQ_MAX = 1000.0
 
-# Packed layout (granlib.dynamics): n, d_c, rho, g, on, six coefficients, then m (n), L (n),
+# Packed layout (granlib.models.dynamics): n, d_c, rho, g, on, six coefficients, then m (n), L (n),
 # q0 (n).
 _N = 0
 
@@ -141,7 +141,8 @@ class Chain(_ChainRecord):
 
 
 # --------------------------------------------------------------------------------------------
-# the compiled pieces of granlib.dynamics and granlib.fixed_step, for the chain packed in p
+# the compiled pieces of granlib.models.dynamics and granlib.models.fixed_step, for the chain
+# packed in p
 # --------------------------------------------------------------------------------------------
 
 def _kernels(p):
@@ -173,7 +174,7 @@ def kinematics(y, p):
 
 
 def fixed_step_run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
-    """:func:`granlib.fixed_step.runner` for the chain packed in ``p``."""
+    """:func:`granlib.models.fixed_step.runner` for the chain packed in ``p``."""
     return runner(int(p[_N]))(np.ascontiguousarray(y0, dtype=float), h, t_max, p, threshold,
                               record_every, scheme, energy_tol)
 
@@ -192,7 +193,7 @@ def compiled_regime(n):
     :func:`granlib.solvers.dopri.solve` (:class:`granlib.solvers.events.RegimeModel`'s
     ``compiled``)."""
     k = kernels(n)
-    # plain (register_jitable) functions only in the closures: see granlib.dynamics
+    # plain (register_jitable) functions only in the closures: see granlib.models.dynamics
     terms_of, tip_rate_of, depth_of = k.regime_terms_of, k.tip_rate_of, k.joint_depth_of
 
     def regime_rhs_c(t, y, args, out):
@@ -303,7 +304,7 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
         The links and the bed; by default the paper's double pendulum.
     method : {"events", "euler", "heun", "rk4"}
         ``events``: the exact event-driven method (:mod:`granlib.solvers.events`; for one link the
-        single pendulum's, :func:`granlib.single.simulate_single`).  ``euler``, ``heun``,
+        single pendulum's, :func:`granlib.models.single.simulate_single`).  ``euler``, ``heun``,
         ``rk4``: fixed step, Sign[V_E] at every stage; for one link only ``euler``, the
         paper's single-pendulum method with its two phases.
     step : float
@@ -461,7 +462,7 @@ def stop_summary(result, p, until_rest, failure=None, ended=None) -> dict:
 
 def _one_link(q0_deg, dq0, chain, method, step, t_max, record_every, until_rest,
               max_switches):
-    """One link: the single pendulum's own methods (:mod:`granlib.single`), its results
+    """One link: the single pendulum's own methods (:mod:`granlib.models.single`), its results
     given the chain's summaries."""
     from .single import simulate_single
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from .params import ParameterError
+from ..params import ParameterError
 
 __all__ = ["exit_speed", "LEFT_BED"]
 
@@ -30,7 +30,7 @@ def exit_speed(inputs: dict, fastest: float = 5.0, slowest: float = 0.01,
     Parameters
     ----------
     inputs : dict
-        The single pendulum's case as :func:`granlib.cases.run_case` takes it (``q0``, the
+        The single pendulum's case as :func:`granlib.studies.cases.run_case` takes it (``q0``, the
         rod, the bed, the coefficients; defaults for what is missing), without ``dq0``.
     fastest, slowest : float
         The bracket of impact speeds -q0' (rad/s), ``fastest > slowest > 0``.

@@ -11,7 +11,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from .params import (
+from ..params import (
     PHYSICAL_RANGE,
     DoublePendulum,
     ParameterError,
@@ -81,13 +81,13 @@ for _kind in INPUTS:
 def _methods():
     # the models' own lists: a method added to a model is at once a method of the command line,
     # the sweeps and the notebooks
-    from .double import METHODS as double_methods
-    from .single import METHODS as single_methods
+    from ..models.double import METHODS as double_methods
+    from ..models.single import METHODS as single_methods
 
     return {"single": tuple(single_methods), "double": tuple(double_methods)}
 
 
-#: Per model: the methods of ``granlib.single.METHODS`` / ``granlib.double.METHODS``.
+#: Per model: the methods of ``granlib.models.single.METHODS`` / ``granlib.models.double.METHODS``.
 METHODS = _methods()
 
 
@@ -133,7 +133,7 @@ def summary_keys(kind: str, method: str, until_rest: bool) -> tuple:
 #: The modules whose code decides a case's result (see :func:`model_version`): these and every
 #: granlib module they import, found from their source (:func:`granlib.reached_modules`), so
 #: that a module the engine gains, in any subpackage, counts at once.
-_MODEL_ROOTS = ("single", "double", "chain", "cases")
+_MODEL_ROOTS = ("models.single", "models.double", "models.chain", "studies.cases")
 _MODEL_VERSION = []
 
 
@@ -147,10 +147,10 @@ def model_version() -> str:
         import hashlib
         from pathlib import Path
 
-        from . import __version__, reached_modules
+        from .. import __version__, reached_modules
 
         digest = hashlib.sha256()
-        folder = Path(__file__).resolve().parent
+        folder = Path(__file__).resolve().parents[1]  # the package folder
         for relative in reached_modules(_MODEL_ROOTS, folder):
             digest.update(relative.encode() + b"\0" + (folder / relative).read_bytes())
         _MODEL_VERSION.append(f"{__version__}+{digest.hexdigest()[:12]}")
@@ -201,7 +201,7 @@ def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: b
 
     Raises :class:`~granlib.params.ParameterError` naming the first bad input and its range.
     For ``kind="chain"`` the inputs returned are :func:`resolve_chain`'s and the model is a
-    :class:`granlib.chain.Chain`.
+    :class:`granlib.models.chain.Chain`.
     """
     if kind == "chain":
         return _validate_chain(inputs, method, until_rest)
@@ -223,12 +223,12 @@ def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: b
     check_positive("step", v["step"])
     model = _model(kind, v)
     if kind == "single":
-        from .single import check_arguments
+        from ..models.single import check_arguments
 
         check_arguments(v["q0"], v["dq0"], model, method, v["step"], v["t_max"], until_rest,
                         200)
     else:
-        from .double import check_arguments
+        from ..models.double import check_arguments
 
         check_arguments(v["q10"], v["q20"], v["dq10"], v["dq20"], model, method, v["step"],
                         v["t_max"], v["threshold"])
@@ -244,7 +244,7 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
 
     Examples
     --------
-    >>> from granlib.cases import run_case
+    >>> from granlib.studies.cases import run_case
     >>> result, summary = run_case("single", {"dq0": -3.0})
     >>> print(summary["method"], summary["status"], f"{summary['stopping_time']:.6f}")
     events 0 0.430262
@@ -253,13 +253,13 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
         return _run_chain(inputs, method, until_rest)
     v, model = validate_case(kind, inputs, method, until_rest)
     if kind == "single":
-        from .single import simulate_single
+        from ..models.single import simulate_single
 
         result = simulate_single(v["q0"], v["dq0"], model, method=method, step=v["step"],
                                  t_max=v["t_max"], until_rest=until_rest)
         regimes_key = "phases"
     else:
-        from .double import simulate_double
+        from ..models.double import simulate_double
 
         result = simulate_double(v["q10"], v["q20"], v["dq10"], v["dq20"], model,
                                  method=method, step=v["step"], t_max=v["t_max"],
@@ -274,7 +274,7 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
     if until_rest and raw.get("final_status") is None:
         # the run ended before the stopping time (e.g. the tip left the bed): it never came to
         # rest, and says why, as the double pendulum does
-        from .solvers.integrators import REST_MESSAGES
+        from ..solvers.integrators import REST_MESSAGES
 
         raw["final_status"] = REST_MESSAGES.get(result.status, result.message)
     keys = summary_keys(kind, method, until_rest)
@@ -293,7 +293,8 @@ def case_summary(job):
     return run_case(kind, inputs, method=method, until_rest=until_rest)[1]
 
 
-# -- the chain of n links (granlib.chain) -----------------------------------------------------
+# -- the chain of n links (granlib.models.chain)
+# -----------------------------------------------------
 #
 # A chain case is flat too: the scalars of CHAIN_INPUTS, the per-link lists of CHAIN_LISTS
 # (sequences of n numbers) and per-link entries "q0_2", "L_3", ... (link 2's impact angle,
@@ -303,7 +304,7 @@ def case_summary(job):
 #: Most links of a chain (:data:`granlib.symbolic.codegen.MAX_LINKS`, not imported: sympy is slow).
 CHAIN_MAX_LINKS = 6
 
-#: The chain's methods (:data:`granlib.chain.ALL_METHODS`, not imported here for speed).
+#: The chain's methods (:data:`granlib.models.chain.ALL_METHODS`, not imported here for speed).
 METHODS["chain"] = ("events", "euler", "heun", "rk4")
 
 #: The chain's per-link inputs: name -> help (one value per link, links 1 ... n from the pivot).
@@ -478,7 +479,7 @@ def _validate_chain(inputs, method, until_rest):
     check_flag("until_rest", until_rest)
     v = resolve_chain(inputs)
     check_positive("step", v["step"])  # ignored by events, still a mistake if not positive
-    from .chain import Chain, check_arguments
+    from ..models.chain import Chain, check_arguments
 
     chain = Chain(m=v["m"], L=v["L"], d_c=v["d_c"], rho=v["rho"], g=v["g"],
                   coefficients=ResistanceCoefficients(**{n: v[n] for n in COEFFICIENTS}))
@@ -503,7 +504,7 @@ def _plain(value):
 
 
 def _run_chain(inputs, method, until_rest):
-    from .chain import simulate_chain
+    from ..models.chain import simulate_chain
 
     v, chain = _validate_chain(inputs, method, until_rest)
     result = simulate_chain(list(v["q0"]), list(v["dq0"]), chain, method=method,
@@ -515,7 +516,7 @@ def _run_chain(inputs, method, until_rest):
     raw.update(result.extras)
     raw = _plain(raw)
     if until_rest and raw.get("final_status") is None:
-        from .solvers.integrators import REST_MESSAGES
+        from ..solvers.integrators import REST_MESSAGES
 
         raw["final_status"] = REST_MESSAGES.get(result.status, result.message)
     summary = {k: raw.get(k) for k in summary_keys("chain", method, until_rest)}

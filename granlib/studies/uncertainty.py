@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..params import ParameterError, check_count, check_flag
 from .cases import CHAIN_INPUTS, COEFFICIENTS, INPUTS, METHODS, resolve_chain, validate_case
-from .params import ParameterError, check_count, check_flag
 
 __all__ = ["DISTRIBUTIONS", "DEFAULT_RANGE", "MAX_RANGE", "MIN_RANGE", "Factor", "factors",
            "varied_names", "sample", "run_study", "Study", "SobolIndices", "IndicesUndefined",
@@ -89,7 +89,7 @@ def varied_names(kind: str, n_links: int = 2) -> tuple:
 
 @dataclass(frozen=True)
 class Factor:
-    """One uncertain input: its name (an input of :data:`granlib.cases.INPUTS`), its
+    """One uncertain input: its name (an input of :data:`granlib.studies.cases.INPUTS`), its
     distribution (one of :data:`DISTRIBUTIONS`) and relative range ``r`` in [1e-6, 0.6]
     (:data:`MIN_RANGE`, :data:`MAX_RANGE`)."""
 
@@ -257,7 +257,8 @@ class Study:
     factors : list of Factor
         The uncertain inputs.
     cases : list of dict
-        The impact cases (inputs of :func:`granlib.cases.run_case`), all run on the same draws.
+        The impact cases (inputs of :func:`granlib.studies.cases.run_case`), all run on the same
+        draws.
     n_base, seed : int
         Base samples and the seed of the scrambled Sobol' sequence.
     multipliers : numpy.ndarray
@@ -281,7 +282,7 @@ class Study:
     computed: int = 0
     reused: int = 0
     #: What ``resume`` did not reuse of the earlier file (``edited``, ``legacy``: the counts
-    #: of :func:`granlib.sweep.write_cases`).
+    #: of :func:`granlib.studies.sweep.write_cases`).
     resumed: dict = field(default_factory=dict)
 
     @property
@@ -399,7 +400,7 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     ----------
     kind : {"single", "double", "chain"}
     cases : dict or list of dict, optional
-        The impact cases (inputs of :func:`granlib.cases.run_case`; default: the paper's).
+        The impact cases (inputs of :func:`granlib.studies.cases.run_case`; default: the paper's).
     vary, rel_range, distribution
         The uncertain inputs and their distributions (:func:`factors`).
     n_base : int
@@ -410,14 +411,14 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
         The solution method (``"events"``, the exact solution, by default).
     jobs, progress, isolate, scheduler
         Where the runs go: ``jobs`` local processes or the Dask scheduler at ``scheduler``
-        (as :func:`granlib.sweep.run_sweep`).
+        (as :func:`granlib.studies.sweep.run_sweep`).
     csv : path, optional
         Write every run (inputs and ``--json`` outputs, one row each, draw-major) to this
         file atomically; ``resume=True`` reuses the rows of an earlier such file.
 
     Examples
     --------
-    >>> from granlib.uncertainty import run_study
+    >>> from granlib.studies.uncertainty import run_study
     >>> s = run_study("single", {"dq0": -1.5}, vary="beta,eta_h", n_base=8, jobs=1)
     >>> s.runs, [i.name for i in s.sobol()]
     (32, ['beta', 'eta_h'])

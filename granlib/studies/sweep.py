@@ -4,17 +4,17 @@ A grid axis is a single value, a comma list (``30,45,60``) or ``START:STOP:N`` (
 spaced values from START to STOP inclusive).  Cases are the Cartesian product of the axes, in
 the order the axes are given, the last varying fastest.  Each CSV row holds every input under
 its flag's name, ``method``, ``until_rest``, the case's ``--json`` outputs (nested lists as JSON
-text), ``model_version`` (:func:`granlib.cases.model_version`) and ``row_digest``
+text), ``model_version`` (:func:`granlib.studies.cases.model_version`) and ``row_digest``
 (:func:`row_digest`, a checksum of the other cells); every row has the same columns
-(:func:`granlib.cases.summary_keys`), empty where a value does not apply.
+(:func:`granlib.studies.cases.summary_keys`), empty where a value does not apply.
 
-The chain (``kind="chain"``, :mod:`granlib.chain`).  An axis over ``n`` or a scalar is as above;
-an axis over a list (``q0``, ``dq0``, ``m``, ``L``: one value per link) is one comma list or
+The chain (``kind="chain"``, :mod:`granlib.models.chain`).  An axis over ``n`` or a scalar is as
+above; an axis over a list (``q0``, ``dq0``, ``m``, ``L``: one value per link) is one comma list or
 several separated by ``;`` (``"80,60,45;70,50,40"``, from Python a list of lists); an axis over
 one link's entry (``q0_2``, ``L_3``, ...; flags ``--q0-2``, ``--L-3``) is a value, a comma list or
 ``START:STOP:N`` and sets that entry of the list given or of the default one.  The CSV's input
 columns are ``n``, ``q0-1`` ... ``L-6`` (empty beyond n) and the scalars, each case made whole
-(:func:`granlib.cases.resolve_chain`), which is also the key ``resume`` matches.
+(:func:`granlib.studies.cases.resolve_chain`), which is also the key ``resume`` matches.
 
 Invalid cases.  Every case is validated before anything runs.  A value that is invalid in
 every case that holds it (a mass of 0, ``dq0 > 0``) is a mistake: the sweep stops with the
@@ -55,6 +55,10 @@ import stat
 import sys
 from pathlib import Path
 
+from ..params import ParameterError, check_count, check_flag, check_number
+
+# the pool's names as this module always exported them (granlib.runtime.workers documents them)
+from ..runtime.workers import WorkerDied, WorkerPool, kill_workers, signals_held  # noqa: F401
 from .cases import (
     CHAIN_INPUTS,
     CHAIN_LISTS,
@@ -71,10 +75,6 @@ from .cases import (
     summary_keys,
     validate_case,
 )
-from .params import ParameterError, check_count, check_flag, check_number
-
-# the pool's names as this module always exported them (granlib.runtime.workers documents them)
-from .runtime.workers import WorkerDied, WorkerPool, kill_workers, signals_held  # noqa: F401
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "remove_temp_files", "PROGRESS_MODES",
@@ -387,7 +387,7 @@ def _check_row(kind, row, out_keys, extra):
     """Raise :class:`_BadCell` unless ``row`` (column -> cell) could have been written by a
     fresh run: numbers finite and written as granlib writes them, status and message
     consistent.  Returns the row's status."""
-    from .solvers.integrators import STATUS_MESSAGES
+    from ..solvers.integrators import STATUS_MESSAGES
 
     def checked(col, check, *args):
         try:
@@ -774,7 +774,7 @@ def _atomic_write(path: Path, text: str) -> None:
         raise
 
 
-# (the work estimate, estimate_seconds, is granlib.cases': the command line uses it without
+# (the work estimate, estimate_seconds, is granlib.studies.cases': the command line uses it without
 # importing this module)
 
 
@@ -836,8 +836,8 @@ def _run_jobs(work, jobs, progress, isolate=False, scheduler=None):
     results = [None] * len(work)
     try:
         if scheduler is not None:
+            from ..runtime.cluster import run_on_cluster
             from .cases import model_version
-            from .runtime.cluster import run_on_cluster
 
             results = run_on_cluster(scheduler, _row, work, bar.update, model_version)
         elif not isolate and (jobs == 1 or len(work) < 4):  # not worth starting processes
@@ -913,7 +913,7 @@ def write_cases(kind: str, cases: list, reasons: list, out: Path, method: str = 
                 progress=False, isolate: bool = False, scheduler: str | None = None) -> dict:
     """:func:`run_sweep` on a list of cases already checked (``reasons[i]``: None, or why
     case ``i`` is invalid, as ``checked_grid`` gives them), in their order: the engine of
-    the sweeps and of the uncertainty studies (:mod:`granlib.uncertainty`)."""
+    the sweeps and of the uncertainty studies (:mod:`granlib.studies.uncertainty`)."""
     target = _target(out)
     jobs = _check_jobs(jobs)
     check_flag("resume", resume)

@@ -73,7 +73,7 @@ def immersed_volume(z_tip, d_c, cos_q, pi=math.pi):
     5 cm of the paper's rod (diameter 2.54 cm) below the surface, at q = 30 deg:
 
     >>> import math
-    >>> from granlib.forces import immersed_volume
+    >>> from granlib.models.forces import immersed_volume
     >>> print(f"{immersed_volume(0.05, 0.0254, math.cos(math.radians(30))):.4e} m^3")
     2.9255e-05 m^3
     """

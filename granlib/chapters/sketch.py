@@ -7,8 +7,8 @@ kernels (``granlib.symbolic._generated``, the functions the integrators call).  
 the end of the last link, twice the way from its upper end to its centre of mass.
 
 Axes as in the paper's Fig. 1 and 2: x to the right, z **downward** (the plot's vertical
-axis is inverted), angles measured from the z axis.  Like :mod:`granlib.plotting`, this is the
-user layer; the numerical modules never import it.
+axis is inverted), angles measured from the z axis.  Like :mod:`granlib.chapters.plotting`, this is
+the user layer; the numerical modules never import it.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
-from .params import DoublePendulum, SinglePendulum
-from .symbolic import _generated as gen
-from .symbolic.derivation import derive_double, derive_single
+from ..params import DoublePendulum, SinglePendulum
+from ..symbolic import _generated as gen
+from ..symbolic.derivation import derive_double, derive_single
 
 __all__ = ["single_points", "double_points", "sketch_single", "sketch_double", "chain_points",
            "sketch_chain"]
@@ -219,16 +219,16 @@ def sketch_double(q1_deg: float = 62.0, q2_deg: float = 30.0, q10_deg: float = 7
 # -- chains of n links -------------------------------------------------------------------------
 
 def chain_points(q_deg, q0_deg, chain):
-    """Named points of a chain of n links (:class:`granlib.chain.Chain`) at angles ``q_deg``
+    """Named points of a chain of n links (:class:`granlib.models.chain.Chain`) at angles ``q_deg``
     (impact at ``q0_deg``), one angle per link (deg).
 
     Returns a dict with ``joints`` ((n + 1, 2): O, the ends of links 1 ... n, the last being
     the tip T), ``E`` (x, z) (m), ``surface`` (m below O), ``z_T`` and ``L_E`` (m).  The joints
-    are those of :func:`granlib.chain_study.joint_positions`; ``z_T`` and ``L_E`` come from the
-    generated chain terms (:func:`granlib.dynamics.chain_terms`).
+    are those of :func:`granlib.studies.chain_study.joint_positions`; ``z_T`` and ``L_E`` come from
+    the generated chain terms (:func:`granlib.models.dynamics.chain_terms`).
     """
-    from .chain_study import joint_positions
-    from .dynamics import chain_terms
+    from ..models.dynamics import chain_terms
+    from ..studies.chain_study import joint_positions
 
     n = chain.n
     q, q0 = np.radians(q_deg), np.radians(q0_deg)

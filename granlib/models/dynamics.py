@@ -19,7 +19,7 @@ the sign-law rate (the fixed-step methods), the regime terms and right-hand side
 energies.  Each calls the generated ``chain{n}_terms`` directly, so that n is a compile-time
 constant and nothing is copied between them.
 
-Packed parameters ``p`` (:meth:`granlib.chain.Chain.pack`): ``n, d_c, rho, g, on`` and the
+Packed parameters ``p`` (:meth:`granlib.models.chain.Chain.pack`): ``n, d_c, rho, g, on`` and the
 six coefficients (:meth:`granlib.params.ResistanceCoefficients`), then the masses, the
 lengths and the impact angles (rad) of the n links.
 """
@@ -33,9 +33,9 @@ from typing import NamedTuple
 import numpy as np
 from numba.extending import register_jitable
 
+from ..solvers.compile_cache import jit
+from ..symbolic import _generated_chain as gen_chain
 from . import forces
-from .solvers.compile_cache import jit
-from .symbolic import _generated_chain as gen_chain
 
 __all__ = ["kernels", "Kernels", "terms_size", "chain_terms", "MAX_LINKS"]
 

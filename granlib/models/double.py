@@ -54,19 +54,17 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from . import kernels as K
-from .forces import immersed_volume
-from .params import (
+from ..params import (
     DoublePendulum,
     ParameterError,
     check_angle_deg,
     check_number,
     check_run_options,
 )
-from .solvers import events
-from .solvers.compile_cache import jit
-from .solvers.events import REGIME_NAMES, RegimeModel
-from .solvers.integrators import (
+from ..solvers import events
+from ..solvers.compile_cache import jit
+from ..solvers.events import REGIME_NAMES, RegimeModel
+from ..solvers.integrators import (
     ENERGY_CHECK_EVERY,
     JOINT_IN_BED,
     REST_MESSAGES,
@@ -78,7 +76,9 @@ from .solvers.integrators import (
     put_column,
     track_extremes,
 )
-from .symbolic import _generated as gen
+from ..symbolic import _generated as gen
+from . import kernels as K
+from .forces import immersed_volume
 
 __all__ = ["pack", "rhs", "rhs_sign", "rk4_step_reference", "rk4_steps", "regime_rhs",
            "regime_terms", "simulate_double",
@@ -363,7 +363,7 @@ def _heun_step(q1, q2, dq1, dq2, h, p):
 
     Tableau ``c = (0, 1), a21 = 1, b = (1/2, 1/2)`` (Heun, 1900; Hairer, Norsett & Wanner,
     *Solving ODEs I*, II.1), with ``sign()`` at both stages.  The arithmetic is that of the
-    generic tableau loop of :mod:`granlib.interpretations` -- ``y + (h b1) k1 + (h b2) k2``
+    generic tableau loop of :mod:`granlib.studies.interpretations` -- ``y + (h b1) k1 + (h b2) k2``
     -- so the two agree bit for bit.  Returns the new state and ``(z_tip, V_Ex, V_Ez)`` at the
     initial state, like :func:`_rk4_step`.
     """
@@ -654,7 +654,7 @@ def simulate_double(q10_deg: float = 75.0, q20_deg: float = 45.0, dq10: float = 
     --------
     The paper's fastest impact (q10 = 75 deg, q20 = 45 deg, both rates -5 rad/s), exactly:
 
-    >>> from granlib.double import simulate_double
+    >>> from granlib.models.double import simulate_double
     >>> result = simulate_double(75.0, 45.0, -5.0, -5.0)
     >>> print(f"{result.stopping_time:.6f} s, {result.extras['stop_kind']}")
     0.389608 s, rest

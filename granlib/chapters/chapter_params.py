@@ -13,16 +13,16 @@ check a value, so that
 
 and none of the three can disagree with the others.  A check is in two steps: every
 parameter alone (its type and range, one line naming it), then the checks that need several
-of them or the model, which are the library's own (:func:`granlib.cases.validate_case`, the
+of them or the model, which are the library's own (:func:`granlib.studies.cases.validate_case`, the
 models' ``check_arguments`` on every impact case of a model chapter,
-:func:`granlib.chain_study.check_combination`, :func:`granlib.explore.check_combination`): what
-a chapter accepts, its calls into granlib run.  No other module lists a chapter's parameters or
-their ranges: ``granlib.explore.check_parameters`` and ``granlib.chain_study.check_parameters``
-are :func:`validate` of their chapter.
+:func:`granlib.studies.chain_study.check_combination`,
+:func:`granlib.chapters.explore.check_combination`): what a chapter accepts, its calls into granlib
+run.  No other module lists a chapter's parameters or their ranges:
+``granlib.chapters.explore.check_parameters`` is :func:`validate` of its chapter.
 
 Examples
 --------
->>> from granlib.chapter_params import validate, defaults
+>>> from granlib.chapters.chapter_params import validate, defaults
 >>> p = validate("energy", defaults("energy") | {"single_cases": [-2]})
 >>> p["single_cases"]
 [-2.0]
@@ -38,7 +38,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .params import (
+from ..params import (
     COEFFICIENT_RANGE,
     PHYSICAL_RANGE,
     ParameterError,
@@ -221,9 +221,9 @@ def mapping(keys, value_check=None, what="a name"):
 
 
 def axis():
-    """A sweep axis as :func:`granlib.sweep.parse_axis` reads it, returned as given."""
+    """A sweep axis as :func:`granlib.studies.sweep.parse_axis` reads it, returned as given."""
     def check(name, value):
-        from .sweep import parse_axis
+        from ..studies.sweep import parse_axis
 
         parse_axis(name, value)
         return value
@@ -232,9 +232,9 @@ def axis():
 
 
 def power_of_two(low, high):
-    """A power of two in [low, high] (:func:`granlib.uncertainty.check_n_base`)."""
+    """A power of two in [low, high] (:func:`granlib.studies.uncertainty.check_n_base`)."""
     def check(name, value):
-        from .uncertainty import check_n_base
+        from ..studies.uncertainty import check_n_base
 
         return check_n_base(value)
 
@@ -268,13 +268,14 @@ _UNITS = {"m": "kg", "m1": "kg", "m2": "kg", "L": "m", "L1": "m", "L2": "m", "d_
 # -- the library's constants, named once here --------------------------------------------------
 
 def _constants():
-    from . import chain_study, explore, uncertainty
-    from .chain import ALL_METHODS
-    from .double import DQ_MAX, RK4_MAX_STEP
-    from .double import METHODS as DOUBLE_METHODS
-    from .single import EULER_MAX_STEP
-    from .single import METHODS as SINGLE_METHODS
-    from .symbolic.codegen import MAX_LINKS
+    from ..models.chain import ALL_METHODS
+    from ..models.double import DQ_MAX, RK4_MAX_STEP
+    from ..models.double import METHODS as DOUBLE_METHODS
+    from ..models.single import EULER_MAX_STEP
+    from ..models.single import METHODS as SINGLE_METHODS
+    from ..studies import chain_study, uncertainty
+    from ..symbolic.codegen import MAX_LINKS
+    from . import explore
 
     return dict(
         angle=real(0.0, 90.0, open_low=True, open_high=True, unit="deg"),
@@ -297,9 +298,9 @@ _RATE_NAMES = {"single": ("dq0",), "double": ("dq10", "dq20")}
 def _model_notebook(kind):
     """The joint check of a model chapter (``single_pendulum``, ``double_pendulum``): every
     impact case passed, with the model record and the other parameters, to the library's own
-    ``granlib.single.check_arguments`` / ``granlib.double.check_arguments`` -- for the chosen
-    method and, a chapter that takes a step running the library's fixed-step methods with it
-    whatever ``method`` says, for each of those -- so that a chapter accepts exactly what
+    ``granlib.models.single.check_arguments`` / ``granlib.models.double.check_arguments`` -- for
+    the chosen method and, a chapter that takes a step running the library's fixed-step methods
+    with it whatever ``method`` says, for each of those -- so that a chapter accepts exactly what
     ``simulate_single`` / ``simulate_double`` accept.  Every parameter that is not an impact
     angle, the list of impact velocities or a field of the model record is an argument of
     ``simulate_*`` of the same name."""
@@ -309,12 +310,12 @@ def _model_notebook(kind):
         from dataclasses import fields
 
         if kind == "single":
-            from . import single as lib
-            from .params import SinglePendulum as record
+            from ..models import single as lib
+            from ..params import SinglePendulum as record
             simulate, chapter_name = lib.simulate_single, "single_pendulum"
         else:
-            from . import double as lib
-            from .params import DoublePendulum as record
+            from ..models import double as lib
+            from ..params import DoublePendulum as record
             simulate, chapter_name = lib.simulate_double, "double_pendulum"
         allowed = names(chapter_name)
         angles = _NOTEBOOK_ANGLES[kind]
@@ -360,7 +361,7 @@ def _check_notebook_call(lib, check, call, angles, rate_names, i):
 
 
 def _chains(values):
-    from .chain_study import check_combination
+    from ..studies.chain_study import check_combination
 
     return check_combination(values)
 
@@ -396,7 +397,7 @@ def _double(rates, **more):
 
 
 def _animation(values):
-    from .cases import validate_case
+    from ..studies.cases import validate_case
 
     with _Naming("single_rate"):
         validate_case("single", _single(values["single_rate"]))
@@ -406,7 +407,7 @@ def _animation(values):
 
 
 def _energy(values):
-    from .cases import validate_case
+    from ..studies.cases import validate_case
 
     for i, v in enumerate(values["single_cases"]):
         with _Naming(f"single_cases[{i}]"):
@@ -418,7 +419,7 @@ def _energy(values):
 
 
 def _rest(values):
-    from .cases import validate_case
+    from ..studies.cases import validate_case
 
     common = {"t_max": values["t_max"], **values["coefficients"]}
     for i, v in enumerate(values["impact_velocities"]):
@@ -433,7 +434,7 @@ def _rest(values):
 
 
 def _sensitivity(values):
-    from .cases import validate_case
+    from ..studies.cases import validate_case
 
     for kind in ("single", "double"):
         with _Naming(f"{kind}_case"):
@@ -448,14 +449,14 @@ _SWEEP_AXES = (("single", {"q0": "single_angles", "dq0": "single_rates"}, "singl
 
 
 def _sweeps(values):
-    from .sweep import grid
+    from ..studies.sweep import grid
 
     for kind, axes, fixed in _SWEEP_AXES:
         for name in values[fixed]:
             if name in axes:
                 raise ParameterError(f"{fixed}: {name!r} is an axis of this chapter (set it "
                                      f"with {axes[name]})")
-        # the grid as the chapter builds it: known inputs, at most granlib.sweep.MAX_CASES
+        # the grid as the chapter builds it: known inputs, at most granlib.studies.sweep.MAX_CASES
         # cases (a combination granlib rejects is listed by the chapter, not refused here)
         with _Naming(f"{', '.join(axes.values())}, {fixed}"):
             grid(kind, {**values[fixed], **{n: values[p] for n, p in axes.items()}})
@@ -463,7 +464,7 @@ def _sweeps(values):
 
 
 def _uncertainty(values):
-    from .uncertainty import factors
+    from ..studies.uncertainty import factors
 
     with _Naming("rel_range, distribution"):
         factors("single", rel_range=values["rel_range"], distribution=values["distribution"])
@@ -471,7 +472,7 @@ def _uncertainty(values):
 
 
 def _inputs(kind):
-    from .cases import INPUTS
+    from ..studies.cases import INPUTS
 
     return tuple(INPUTS[kind])
 
@@ -655,7 +656,7 @@ def _chapters():
 
 def _grid_axis(low, high, unit):
     """An axis ``[start, stop]`` of a grid, each end in [low, high] (start < stop is the
-    chapter's joint check, :func:`granlib.explore.check_combination`)."""
+    chapter's joint check, :func:`granlib.chapters.explore.check_combination`)."""
     check = pair(real(low, high, unit=unit))[2]
     return "[float, float]", f"start < stop, each in [{low:g}, {high:g}]", check
 
@@ -666,8 +667,8 @@ _CACHE: dict = {}
 def chapters() -> dict:
     """name -> :class:`Chapter` of every re-runnable chapter, in :data:`CHAPTER_NAMES`' order.
 
-    Built on first use: it reads constants of modules (``granlib.chain_study``,
-    ``granlib.explore``) that a notebook validating another chapter need not import.
+    Built on first use: it reads constants of modules (``granlib.studies.chain_study``,
+    ``granlib.chapters.explore``) that a notebook validating another chapter need not import.
     """
     if not _CACHE:
         _CACHE.update(_chapters())

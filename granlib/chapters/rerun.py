@@ -4,8 +4,8 @@
 NB=single_pendulum PARAMS="impact_velocities: [-2.0]"``):
 
 1. the values are read (``-y`` YAML, ``-p NAME VALUE`` as papermill reads them, ``-f`` a YAML
-   file) and checked with the chapter's rules (:func:`granlib.chapter_params.validate`) before
-   anything starts: a bad value ends with one line naming the parameter and its range;
+   file) and checked with the chapter's rules (:func:`granlib.chapters.chapter_params.validate`)
+   before anything starts: a bad value ends with one line naming the parameter and its range;
 2. the notebook ``notebooks/<chapter>.ipynb`` is executed by papermill with them, on the
    kernel ``python3`` of this Python (as ``make book`` runs it), in a working folder of the
    run's own (``work/``: what the chapter writes beside itself, its data files, lands there
@@ -40,14 +40,14 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .params import ParameterError
+from ..params import ParameterError
 
 __all__ = ["ROOT", "RerunError", "RerunResult", "rerunnable", "read_parameters",
            "notebook_defaults", "parse_value", "output_folder", "rerun", "execute", "render",
            "add_parser", "run", "setup"]
 
 #: The repository: the notebooks, ``_config.yml`` and ``_build`` are found from here.
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: Exit codes: bad input, a failed notebook or page, interrupted by SIGINT / SIGTERM.
 EXIT_USAGE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 143
@@ -101,8 +101,8 @@ class RerunResult:
 # -- the values -------------------------------------------------------------------------------
 
 def rerunnable(root: Path = ROOT) -> list[str]:
-    """The chapters that can be re-run: those of :mod:`granlib.chapter_params` whose notebook
-    is in ``root/notebooks``."""
+    """The chapters that can be re-run: those of :mod:`granlib.chapters.chapter_params` whose
+    notebook is in ``root/notebooks``."""
     from .chapter_params import CHAPTER_NAMES
 
     return sorted(n for n in CHAPTER_NAMES if (root / "notebooks" / f"{n}.ipynb").is_file())
@@ -233,7 +233,7 @@ def _kernel_environment():
     env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
     env["JUPYTER_PATH"] = os.pathsep.join(
         p for p in (str(prefix / "share" / "jupyter"), env.get("JUPYTER_PATH")) if p)
-    package_parent = str(Path(__file__).resolve().parents[1])
+    package_parent = str(Path(__file__).resolve().parents[2])
     paths = env.get("PYTHONPATH", "").split(os.pathsep) if env.get("PYTHONPATH") else []
     if package_parent not in paths:
         # the kernel imports this granlib, not another installed one
@@ -367,7 +367,7 @@ def _shown(value) -> str:
 
 def _note(chapter, book, values, changed) -> str:
     """The MyST admonition at the top of the page: the run and its parameters."""
-    from .cases import model_version
+    from ..studies.cases import model_version
     from .chapter_params import chapter as record
 
     units = {p.name: p.unit for p in record(chapter).parameters}
@@ -488,7 +488,7 @@ def _project(root: Path, src: Path, chapter: str, page_nb) -> None:
     for key in ("html_static_path", "templates_path", "latex_additional_files"):
         if key in conf:
             conf[key] = [absolute(p) for p in conf[key]]
-    conf["extensions"] = [*conf.get("extensions", []), "granlib.rerun"]
+    conf["extensions"] = [*conf.get("extensions", []), "granlib.chapters.rerun"]
     conf["granlib_rerun_titles"] = _titles(root)
     conf["granlib_rerun_numbers"] = _numbers(root)
     (src / "_config.yml").write_text(yaml.safe_dump(config, sort_keys=False,
@@ -687,7 +687,7 @@ _DESCRIPTION = (
     "Execute a chapter of the book with other parameters (papermill, kernel python3 of this "
     "Python) and render it as a page of the book (the book's theme, style and "
     "glue), its parameters stated at its top.  The values are checked before anything starts, "
-    "with the chapter's own rules (granlib.chapter_params): a bad one ends with one line "
+    "with the chapter's own rules (granlib.chapters.chapter_params): a bad one ends with one line "
     "naming it and its range, exit code 2.  The executed notebook and the page are kept in "
     "_build/rerun/CHAPTER-DIGEST/ (DIGEST: of the values changed); the page's path is "
     "printed.  A failing cell ends with one line naming it (the partial notebook is kept), "

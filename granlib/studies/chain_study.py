@@ -18,8 +18,8 @@ given speed: :math:`\dot q_i = -v / |OT|` (:func:`rigid_impact_rates`).
 
 A case is run by :func:`run_case` and summarised as a plain dict (what the chapter's tables
 and the tests read); :func:`run_cases` runs many on worker processes.  No physics is computed
-here: the runs are :func:`granlib.chain.simulate_chain`'s, the energies
-:func:`granlib.energy.audit_chain`'s.
+here: the runs are :func:`granlib.models.chain.simulate_chain`'s, the energies
+:func:`granlib.studies.energy.audit_chain`'s.
 """
 
 from __future__ import annotations
@@ -30,20 +30,20 @@ import time
 
 import numpy as np
 
-from . import chain as chain_mod
-from .chain import Chain, simulate_chain
-from .params import (
+from ..models import chain as chain_mod
+from ..models.chain import Chain, simulate_chain
+from ..params import (
     PHYSICAL_RANGE,
     DoublePendulum,
     ParameterError,
     check_count,
 )
-from .runtime.workers import map_in_order
-from .solvers import events
-from .symbolic.codegen import MAX_LINKS
+from ..runtime.workers import map_in_order
+from ..solvers import events
+from ..symbolic.codegen import MAX_LINKS
 
 __all__ = ["FAMILIES", "MAX_TIP_SPEED", "impact_shape", "study_chain", "joint_positions",
-           "rigid_impact_rates", "force_along", "run_case", "run_cases", "check_parameters",
+           "rigid_impact_rates", "force_along", "run_case", "run_cases",
            "check_combination", "outcome", "study_cases", "by_speed", "faster_sooner"]
 
 #: The two ways of cutting the chain (see the module's docstring).
@@ -52,7 +52,7 @@ FAMILIES = ("equal", "split_upper")
 #: Largest tip speed at impact accepted by the chapter (m/s).
 MAX_TIP_SPEED = 20.0
 
-#: How a run ended, in words (``status`` of :func:`granlib.chain.simulate_chain`).
+#: How a run ended, in words (``status`` of :func:`granlib.models.chain.simulate_chain`).
 OUTCOMES = {0: "stopped", 1: "moving at t_max", 2: "tip left the bed",
             3: "switch limit", 4: "step limit", 5: "step too coarse", 6: "solver failure",
             events.JOINT_IN_BED: "joint reached the bed"}
@@ -130,8 +130,8 @@ def force_along(result, q0_deg, chain: Chain, t) -> np.ndarray:
     y = result.sol(t)
     F = np.zeros((2, t.size))
     if chain.n == 1:
-        from .params import SinglePendulum
-        from .single import resistance_along
+        from ..models.single import resistance_along
+        from ..params import SinglePendulum
 
         model = SinglePendulum(m=chain.m[0], L=chain.L[0], d_c=chain.d_c, rho=chain.rho,
                                g=chain.g, coefficients=chain.coefficients,
@@ -160,7 +160,7 @@ def run_case(case: dict) -> dict:
     ``total_length`` (m), ``q0_deg`` (the listed angles), ``method``, ``t_max`` (s).  The
     summary holds the case, the chain (``m``, ``L``, ``q0``, ``dq0``), the run's ``status``
     (and :func:`outcome`), ``end_time``, ``stopping_time``, ``z_tip_max`` (m), the stop's
-    readings of :func:`granlib.chain.stop_summary` (``stop_kind``, ``tip_rest_time``,
+    readings of :func:`granlib.models.chain.stop_summary` (``stop_kind``, ``tip_rest_time``,
     ``tip_held_to_end``, ``residual_energy``), ``first_hold_end`` (the end of the first hold,
     s), ``held_from`` (the start of a hold that lasts to the end), ``joint_in_bed``, and for
     an ``events`` run the energy audit (``work`` per term, ``impact_kinetic``,
@@ -232,26 +232,14 @@ def run_cases(cases, jobs: int = 2) -> list:
 # ---------------------------------------------------------------------------------------------
 # the chapter's papermill parameters
 
-def check_parameters(values: dict) -> dict:
-    """Validate the chapter's papermill parameters; return them normalised.
-
-    The parameters, their types and ranges are those of the chapter's entry in
-    :mod:`granlib.chapter_params` (the one schema of every chapter); this is
-    ``chapter_params.validate("chains", values)``, which checks each value alone and then calls
-    :func:`check_combination`.  Raises :class:`~granlib.params.ParameterError` with one line
-    naming the first bad parameter and its range.
-    """
-    from .chapter_params import validate
-
-    return validate("chains", values)
-
-
 def check_combination(values: dict) -> dict:
-    """The checks of the chapter's parameters that need several of them, on values already
-    checked one by one (:func:`granlib.chapter_params.validate`): link counts once each
+    """The checks of the longer-chains chapter's parameters that need several of them, on
+    values already checked one by one (``granlib.chapters.chapter_params.validate("chains", ...)``
+    checks each, then calls this): link counts once each
     (returned sorted), a mass and a length that every link of the longest chain can have, a
     method the one-link chain has, then every case of the chapter by the library itself
-    (:func:`granlib.chain.check_arguments`), so that what the chapter accepts the library runs.
+    (:func:`granlib.models.chain.check_arguments`), so that what the chapter accepts the library
+    runs.
     """
     out = dict(values)
     n_links = list(values["n_links"])

@@ -11,8 +11,8 @@ The chapter runs in the static HTML, offline.  Everything it shows comes from he
   JavaScript with sympy's JavaScript printer: the kinematics, Eq. (5) and Eq. (6)-(7) and the
   Jacobian of E from :mod:`granlib.symbolic.derivation` (the expressions
   :mod:`granlib.symbolic.codegen` turns into ``granlib/symbolic/_generated.py``) and the force
-  law of :func:`granlib.forces.resistance_force` called on sympy symbols, so that the page can
-  simulate *any* impact case, not only the grid's (``book/_static/explore.js`` runs granlib's
+  law of :func:`granlib.models.forces.resistance_force` called on sympy symbols, so that the page
+  can simulate *any* impact case, not only the grid's (``book/_static/explore.js`` runs granlib's
   two methods -- the single pendulum's two phases, the double pendulum's event-driven regimes
   with their complementarity problem at each switch -- integrating each smooth piece with
   classical RK4 and locating its end by re-stepping);
@@ -36,16 +36,16 @@ import numpy as np
 import sympy as sp
 from sympy.printing.jscode import JavascriptCodePrinter
 
-from . import forces
-from .double import simulate_double
-from .double import validate_impact as validate_double_impact
-from .params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
-from .runtime.workers import map_in_order
-from .single import simulate_single
-from .single import validate_impact as validate_single_impact
-from .solvers.integrators import JOINT_IN_BED
-from .symbolic.codegen import double_joint_depth, plain_symbols
-from .symbolic.derivation import derive_double, derive_single, linear_form, t
+from ..models import forces
+from ..models.double import simulate_double
+from ..models.double import validate_impact as validate_double_impact
+from ..models.single import simulate_single
+from ..models.single import validate_impact as validate_single_impact
+from ..params import DoublePendulum, ParameterError, SinglePendulum, check_count, check_number
+from ..runtime.workers import map_in_order
+from ..solvers.integrators import JOINT_IN_BED
+from ..symbolic.codegen import double_joint_depth, plain_symbols
+from ..symbolic.derivation import derive_double, derive_single, linear_form, t
 
 __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantize",
            "pack_curves", "unpack_curves",
@@ -101,7 +101,7 @@ def check_parameters(values: dict) -> dict:
     """Validate the chapter's papermill parameters; return them normalised (floats, ints).
 
     The parameters, their types and ranges are those of the chapter's entry in
-    :mod:`granlib.chapter_params` (the one schema of every chapter); this is
+    :mod:`granlib.chapters.chapter_params` (the one schema of every chapter); this is
     ``chapter_params.validate("explore", values)``, which checks each value alone and then
     calls :func:`check_combination`.  Raises :class:`~granlib.params.ParameterError` with one
     line naming the first bad parameter and its allowed range.
@@ -164,7 +164,7 @@ def single_grid(q0_values, dq0_values, jobs: int = 2) -> dict:
     dict
         ``q0`` and ``dq0`` (the axes), ``t_stop`` (s; a list per angle, one value per rate,
         None where the run has no stopping time) and ``stop`` (codes of :data:`STOP_KINDS`),
-        all from :func:`granlib.single.simulate_single` (method ``events``).
+        all from :func:`granlib.models.single.simulate_single` (method ``events``).
     """
     q0_values = [validate_single_impact(q, -1.0)[0] for q in q0_values]
     dq0_values = [validate_single_impact(30.0, v)[1] for v in dq0_values]
@@ -179,7 +179,7 @@ def single_grid(q0_values, dq0_values, jobs: int = 2) -> dict:
 def single_curves(cases, samples: int = 200) -> list[dict]:
     """q(t) (degrees) and q'(t) (rad/s) of single-pendulum cases, sampled at ``samples``
     evenly spaced instants from impact to the stopping time (or the run's end), from the dense
-    output of :func:`granlib.single.simulate_single`.
+    output of :func:`granlib.models.single.simulate_single`.
 
     ``cases`` is a sequence of ``(q0_deg, dq0)``; each entry of the result holds ``q0``,
     ``dq0``, ``t_stop``, ``stop``, ``t`` (s), ``q`` and ``dq``.
@@ -297,7 +297,7 @@ def double_grid(dq10_values, dq20_values, q10_deg: float = 75.0, q20_deg: float 
         regime code]``), ``no_impact`` (bool) and ``curve`` (the cell's index in
         ``curves``, or None); ``curves``, the curves q1, q2 (degrees), q1', q2' (rad/s) of
         every cell with an impact, in one block (:func:`pack_curves`).  All from
-        :func:`granlib.double.simulate_double` (method ``events``).
+        :func:`granlib.models.double.simulate_double` (method ``events``).
     """
     q10_deg, q20_deg = (check_number(n, v) for n, v in (("q10", q10_deg), ("q20", q20_deg)))
     samples = check_count("samples", samples, 2, MAX_SAMPLES)
@@ -401,7 +401,7 @@ def double_model_js(model: DoublePendulum | None = None) -> str:
     generated kinematics, Eq. (6)-(7) as ``A q'' = b + B F`` and the velocity Jacobian of E,
     plus ``params`` (SI units; the stopping criterion's threshold and the time limit are
     ``simulate_double``'s defaults).  The force law is the single model's (the same
-    functions of :mod:`granlib.forces`)."""
+    functions of :mod:`granlib.models.forces`)."""
     import inspect
 
     model = DoublePendulum() if model is None else model
@@ -409,7 +409,7 @@ def double_model_js(model: DoublePendulum | None = None) -> str:
         raise ParameterError("model must be a DoublePendulum record")
     c = model.coefficients
     defaults = inspect.signature(simulate_double).parameters
-    from .solvers.events import MLCP_TOL, VELOCITY_TOL
+    from ..solvers.events import MLCP_TOL, VELOCITY_TOL
     params = {"m1": model.m1, "m2": model.m2, "L1": model.L1, "L2": model.L2, "d_c": model.d_c,
               "rho": model.rho, "g": model.g, "resistance": bool(model.resistance),
               "beta": c.beta, "eta_h": c.eta_h, "eta_vp": c.eta_v_plunge,
@@ -420,8 +420,8 @@ def double_model_js(model: DoublePendulum | None = None) -> str:
               "q10_range": PAGE_Q10_RANGE, "q20_range": PAGE_Q20_RANGE,
               "rate_range": PAGE_RATE_RANGE}
     body = "\n".join(_js_function(*f) for f in _double_equations())
-    return ("// Generated by granlib.explore.double_model_js from granlib/symbolic/derivation.py "
-            "(sympy's\n// JavaScript printer) -- do not edit.\n"
+    return ("// Generated by granlib.chapters.explore.double_model_js from\n"
+            "// granlib/symbolic/derivation.py (sympy's JavaScript printer) -- do not edit.\n"
             "window.GranlibDoubleModel = {\n"
             f"  params: {json.dumps(params)},\n{body}\n}};\n")
 
@@ -431,7 +431,7 @@ _FORCE_ARGS = ["sgn_x", "v_x", "v_z", "z_tip", "tan_q", "cos_q", "d_c", "rho", "
 
 
 def _force_equations():
-    """Eq. (1)-(4) for a tip below the surface, from :func:`granlib.forces.resistance_force`
+    """Eq. (1)-(4) for a tip below the surface, from :func:`granlib.models.forces.resistance_force`
     called on sympy symbols, once per sign of V_Ez (+1 plunging, -1 withdrawing, 0 level):
     the sign selects the coefficients inside the library's own function."""
     sym = {n: sp.Symbol(n, real=True) for n in _FORCE_ARGS}
@@ -469,20 +469,20 @@ def single_model_js(model: SinglePendulum | None = None) -> str:
               "lam_w": c.lambda_withdraw, "surface_tol": _surface_tol(),
               "rate_zero": _paper_rate_zero(), "step": PAGE_STEP, "t_max": PAGE_T_MAX}
     body = "\n".join(_js_function(*f) for f in _single_equations() + _force_equations())
-    return ("// Generated by granlib.explore.single_model_js from\n"
-            "// granlib/symbolic/derivation.py and granlib/forces.py (sympy's JavaScript\n"
+    return ("// Generated by granlib.chapters.explore.single_model_js from\n"
+            "// granlib/symbolic/derivation.py and granlib/models/forces.py (sympy's JavaScript\n"
             "// printer) -- do not edit.\n"
             "window.GranlibSingleModel = {\n"
             f"  params: {json.dumps(params)},\n{body}\n}};\n")
 
 
 def _surface_tol():
-    from .solvers.integrators import SURFACE_TOL
+    from ..solvers.integrators import SURFACE_TOL
     return SURFACE_TOL
 
 
 def _paper_rate_zero():
-    from .single import PAPER_RATE_ZERO
+    from ..models.single import PAPER_RATE_ZERO
     return PAPER_RATE_ZERO
 
 
@@ -550,7 +550,7 @@ def page_html(data: dict, model_js: str, static: str = "../_static") -> str:
 def paper_cases() -> dict:
     """The paper's impact cases (the keys of :mod:`granlib.reference`'s tables): single
     pendulum ``(q0 (deg), q0' (rad/s))`` and double pendulum ``(q10', q20')`` pairs."""
-    from . import reference
+    from .. import reference
     return {"single": [(30.0, v) for v in sorted(reference.SINGLE_STOPPING_TIMES)],
             "double": [(v, v) for v in sorted(reference.DOUBLE_STOPPING_TIMES)]}
 

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
 
-from .params import ParameterError
+from ..params import ParameterError
 
 __all__ = ["animate_single", "animate_double", "animate_chain", "frame_strip", "to_offline_html"]
 
@@ -155,9 +155,9 @@ def _end(result, t_end):
 
 
 def _single_motion(result, q0_deg, model, t) -> _Motion:
-    from .params import SinglePendulum
-    from .single import resistance_along
-    from .symbolic import _generated as gen
+    from ..models.single import resistance_along
+    from ..params import SinglePendulum
+    from ..symbolic import _generated as gen
 
     model = SinglePendulum() if model is None else model
     y = result.sol(t)
@@ -172,9 +172,9 @@ def _single_motion(result, q0_deg, model, t) -> _Motion:
 
 
 def _double_motion(result, q10_deg, q20_deg, model, t) -> _Motion:
-    from .double import force_along
-    from .params import DoublePendulum
-    from .symbolic import _generated as gen
+    from ..models.double import force_along
+    from ..params import DoublePendulum
+    from ..symbolic import _generated as gen
 
     model = DoublePendulum() if model is None else model
     y = result.sol(t)
@@ -195,8 +195,8 @@ def _double_motion(result, q10_deg, q20_deg, model, t) -> _Motion:
 
 
 def _chain_motion(result, q0_deg, chain, t, title=None) -> _Motion:
-    from .chain import chain_terms
-    from .chain_study import force_along, joint_positions
+    from ..models.chain import chain_terms
+    from ..studies.chain_study import force_along, joint_positions
 
     n = chain.n
     y = result.sol(t)
@@ -228,12 +228,12 @@ def animate_double(result, q10_deg, q20_deg, model=None, frames=60, t_end=None):
 
 
 def animate_chain(result, q0_deg, chain, frames=60, t_end=None, title=None):
-    """Animation of an ``events`` result of :func:`granlib.chain.simulate_chain` (n links,
+    """Animation of an ``events`` result of :func:`granlib.models.chain.simulate_chain` (n links,
     impact angles ``q0_deg`` in degrees) from impact to ``t_end`` (default: the stopping
     time, or the end of a run that has none).
 
-    The joints are :func:`granlib.chain_study.joint_positions`, E and the tip depth the
-    generated chain terms', the force at E :func:`granlib.chain_study.force_along`.
+    The joints are :func:`granlib.studies.chain_study.joint_positions`, E and the tip depth the
+    generated chain terms', the force at E :func:`granlib.studies.chain_study.force_along`.
     """
     t = np.linspace(0.0, _end(result, t_end), frames)
     return _animate(_chain_motion(result, q0_deg, chain, t, title), 80)
@@ -260,7 +260,7 @@ def frame_strip(result, q0_deg, model=None, count: int = 6, t_end=None, columns:
         for the double pendulum, one angle per link for a chain.
     model : SinglePendulum, DoublePendulum or Chain, optional
         The mechanism (default: the paper's single or double pendulum); a
-        :class:`~granlib.chain.Chain` selects the n-link drawing.
+        :class:`~granlib.models.chain.Chain` selects the n-link drawing.
     count : int
         Frames (2 to 24), the first at impact and the last at ``t_end``.
     columns : int
@@ -273,8 +273,8 @@ def frame_strip(result, q0_deg, model=None, count: int = 6, t_end=None, columns:
     matplotlib.figure.Figure
         One axes per frame, in time order, each labelled with its time and the force at E.
     """
-    from .chain import Chain
-    from .params import check_count
+    from ..models.chain import Chain
+    from ..params import check_count
 
     count = check_count("count", count, 2, 24)
     columns = check_count("columns", columns, 1, count)

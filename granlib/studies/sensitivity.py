@@ -15,8 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..params import ParameterError, check_positive
 from .cases import CHAIN_INPUTS, COEFFICIENTS, INPUTS, run_case
-from .params import ParameterError, check_positive
 
 __all__ = ["Sensitivity", "NoStoppingTime", "coefficient_sensitivity"]
 
@@ -89,9 +89,9 @@ def coefficient_sensitivity(kind: str, inputs: dict | None = None, spread: float
     kind : {"single", "double", "chain"}
         Which model.
     inputs : dict, optional
-        The case (input names as in :data:`granlib.cases.INPUTS`, or
-        :data:`granlib.cases.CHAIN_INPUTS` and the lists ``q0``, ``dq0``, ``m``, ``L`` of the
-        chain); defaults are the paper's.
+        The case (input names as in :data:`granlib.studies.cases.INPUTS`, or
+        :data:`granlib.studies.cases.CHAIN_INPUTS` and the lists ``q0``, ``dq0``, ``m``, ``L`` of
+        the chain); defaults are the paper's.
     spread : float
         Relative change for the tornado bars, in (0, 0.9].
     rel_step : float
@@ -111,7 +111,7 @@ def coefficient_sensitivity(kind: str, inputs: dict | None = None, spread: float
     --------
     The coefficient the paper's fastest single-pendulum impact depends on most:
 
-    >>> from granlib.sensitivity import coefficient_sensitivity
+    >>> from granlib.studies.sensitivity import coefficient_sensitivity
     >>> most = coefficient_sensitivity("single", {"dq0": -3.0})[0]
     >>> print(most.name, f"{most.elasticity:+.3f}")
     eta_h -0.037

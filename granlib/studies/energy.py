@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import cumulative_simpson
 
-from . import forces
-from .params import ParameterError, check_count, check_positive
-from .symbolic import _generated as gen
+from ..models import forces
+from ..params import ParameterError, check_count, check_positive
+from ..symbolic import _generated as gen
 
 __all__ = ["EnergyAudit", "TERMS", "audit_single", "audit_double", "audit_chain"]
 
@@ -136,7 +136,7 @@ def audit_single(result, q0_deg, model=None, t_end=None, n_per_phase=2001) -> En
     Parameters
     ----------
     result : SimulationResult
-        From :func:`granlib.single.simulate_single` (dense ``sol`` and signed phases).
+        From :func:`granlib.models.single.simulate_single` (dense ``sol`` and signed phases).
     q0_deg : float
         Its impact angle (deg).
     model : SinglePendulum, optional
@@ -150,13 +150,13 @@ def audit_single(result, q0_deg, model=None, t_end=None, n_per_phase=2001) -> En
     --------
     Where the energy of the paper's fastest single-pendulum impact goes:
 
-    >>> from granlib.energy import audit_single
-    >>> from granlib.single import simulate_single
+    >>> from granlib.studies.energy import audit_single
+    >>> from granlib.models.single import simulate_single
     >>> audit = audit_single(simulate_single(30.0, -3.0), 30.0)
     >>> {term: round(share, 2) for term, share in audit.shares().items()}
     {'static_h': 0.42, 'static_v': 0.16, 'drag_h': 0.42, 'drag_v': 0.0}
     """
-    from .params import SinglePendulum
+    from ..params import SinglePendulum
 
     model = SinglePendulum() if model is None else model
     q0 = math.radians(q0_deg)
@@ -169,7 +169,7 @@ def audit_double(result, q10_deg, q20_deg, model=None, t_end=None,
                  n_per_phase=2001) -> EnergyAudit:
     """Energy audit of a double-pendulum ``events`` result, its sliding and sticking regimes
     included (parameters as :func:`audit_single`)."""
-    from .params import DoublePendulum
+    from ..params import DoublePendulum
 
     model = DoublePendulum() if model is None else model
     q10, q20 = math.radians(q10_deg), math.radians(q20_deg)
@@ -181,7 +181,8 @@ def audit_double(result, q10_deg, q20_deg, model=None, t_end=None,
 
 
 def audit_chain(result, q0_deg, chain=None, t_end=None, n_per_phase=2001) -> EnergyAudit:
-    """Energy audit of an ``events`` result of :func:`granlib.chain.simulate_chain` (n links).
+    """Energy audit of an ``events`` result of :func:`granlib.models.chain.simulate_chain` (n
+    links).
 
     Parameters
     ----------
@@ -196,16 +197,16 @@ def audit_chain(result, q0_deg, chain=None, t_end=None, n_per_phase=2001) -> Ene
 
     Notes
     -----
-    One link is the single pendulum's run (:func:`granlib.chain.simulate_chain` delegates to
+    One link is the single pendulum's run (:func:`granlib.models.chain.simulate_chain` delegates to
     it) and is audited by :func:`audit_single`.  For n >= 2 the positions and velocities of E
-    come from the generated chain terms (:func:`granlib.chain.kinematics`) and the energies
-    from :func:`granlib.chain.state_info`: the potential energy is that of the configuration
+    come from the generated chain terms (:func:`granlib.models.chain.kinematics`) and the energies
+    from :func:`granlib.models.chain.state_info`: the potential energy is that of the configuration
     at rest, the kinetic energy the difference.  While the sand holds the tip of a chain of
     three links or more (regime ``"stick"``) the links above still move, but E does not: the
     resistance does no work and the mechanical energy stays constant.
     """
-    from . import chain as chain_mod
-    from .params import SinglePendulum
+    from ..models import chain as chain_mod
+    from ..params import SinglePendulum
 
     chain = chain_mod.Chain() if chain is None else chain
     q0_deg = [float(v) for v in q0_deg]

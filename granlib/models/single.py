@@ -4,7 +4,7 @@ State ``y = (q, q')`` (rad, rad/s).  The right-hand side is built from the gener
 
 .. math::  I_O \ddot q = \tau_g(q) + \ell_x(q) F_x + \ell_z(q) F_z,
 
-with :math:`(F_x, F_z)` the resistance of :func:`granlib.forces.resistance_force` at E.
+with :math:`(F_x, F_z)` the resistance of :func:`granlib.models.forces.resistance_force` at E.
 
 The methods (``method=``):
 
@@ -28,9 +28,7 @@ import math
 
 import numpy as np
 
-from . import forces
-from . import kernels as K
-from .params import (
+from ..params import (
     MAX_SWITCHES,
     ParameterError,
     SinglePendulum,
@@ -42,8 +40,8 @@ from .params import (
     check_record_every,
     check_step,
 )
-from .solvers.compile_cache import jit
-from .solvers.integrators import (
+from ..solvers.compile_cache import jit
+from ..solvers.integrators import (
     ENERGY_CHECK_EVERY,
     REST_MESSAGES,
     SURFACE_TOL,
@@ -60,7 +58,9 @@ from .solvers.integrators import (
     track_extremes,
     trimmed,
 )
-from .solvers.integrators import event as _event
+from ..solvers.integrators import event as _event
+from . import forces
+from . import kernels as K
 
 __all__ = ["pack", "rhs", "simulate_single", "tip_state", "resistance_along", "METHODS",
            "PAPER_PHASES", "COMPILED_SOLVER"]
@@ -318,7 +318,7 @@ def _phase_events_c(t, y, args, out):
 def _compiled_phase(y0, t0, t_max, p, sgn_x, sgn_z, s_rate, s_angle, fun):
     """One phase by the compiled DOP853: ``(sol, failure, args)``, the evaluations counted on
     ``fun``'s budget (failure 4 when it is used up, 6 when the solver fails)."""
-    from .solvers.integrators import guarded_solve_compiled
+    from ..solvers.integrators import guarded_solve_compiled
 
     args = np.concatenate([p, [sgn_x, sgn_z, SURFACE_TOL * p[_L]]])
     sol, failure, nfev = guarded_solve_compiled(
@@ -536,7 +536,7 @@ def simulate_single(q0_deg: float = 30.0, dq0: float = -3.0, model: SinglePendul
     --------
     The paper's fastest impact (q0 = 30 deg, q0' = -3 rad/s), solved exactly:
 
-    >>> from granlib.single import simulate_single
+    >>> from granlib.models.single import simulate_single
     >>> result = simulate_single(30.0, -3.0)
     >>> print(f"{result.stopping_time:.6f} s, {result.message}")
     0.430262 s, stopping criterion met

@@ -1,0 +1,15 @@
+"""The book's helpers: what a chapter needs beyond the numbers.
+
+* :mod:`granlib.chapters.chapter_params` -- every re-runnable chapter's parameters (the one
+  schema: their names, types, defaults, ranges, units) and their check;
+* :mod:`granlib.chapters.plotting`, :mod:`granlib.chapters.prose` -- figures, tables, the data
+  files behind them, and the sentences composed from results;
+* :mod:`granlib.chapters.sketch`, :mod:`granlib.chapters.animation`,
+  :mod:`granlib.chapters.explore` -- the mechanism's sketches, the animations, and the Explore
+  chapter's grids and generated JavaScript;
+* :mod:`granlib.chapters.rerun` -- a chapter executed with new parameters and rendered as a
+  page (``python -m granlib rerun``).
+
+This is the top layer: it imports the studies, the models and the methods, and nothing below
+imports it.
+"""

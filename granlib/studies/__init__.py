@@ -1,0 +1,15 @@
+"""The studies: what the book asks of the models, case after case.
+
+* :mod:`granlib.studies.cases` -- one case from flat inputs (what the command line, the sweeps
+  and the studies share), its summary and the version of the model code;
+* :mod:`granlib.studies.sweep` -- grids of cases on every core or a cluster, written as one CSV
+  file atomically, resumable;
+* :mod:`granlib.studies.energy`, :mod:`granlib.studies.sensitivity`,
+  :mod:`granlib.studies.uncertainty`, :mod:`granlib.studies.thresholds` -- the energy audit
+  per resistance term, one-at-a-time sensitivity, Sobol indices and Monte Carlo, critical
+  speeds;
+* :mod:`granlib.studies.interpretations` -- the readings of the paper's omitted code;
+* :mod:`granlib.studies.chain_study` -- the longer chains.
+
+A study imports the models, the methods and :mod:`granlib.runtime`; never the book's helpers.
+"""
