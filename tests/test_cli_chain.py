@@ -50,8 +50,8 @@ def run(capsys, *argv):
 # -- the engine's names, as this module copies them -------------------------------------------
 
 def test_the_copied_constants_are_the_engines():
-    from granlib.symbolic import codegen
     from granlib.models import chain
+    from granlib.symbolic import codegen
 
     assert CHAIN_MAX_LINKS == codegen.MAX_LINKS == chain.MAX_LINKS
     assert METHODS["chain"] == chain.ALL_METHODS
