@@ -162,3 +162,68 @@ def test_sweep_overview_names_each_angle_once_under_its_trend(trends):
     if held:
         clause = text.split(";")[0]
         assert all(f"{a:g}°" in clause for a in held) and "holds" in clause
+
+
+# -- the model chapters' outcome lines and the comparison with the printed values -----------
+
+def test_run_outcome_says_how_a_run_ended():
+    from granlib.chapters.prose import run_outcome
+
+    assert run_outcome(0, 0.1234567, "", 0.2, "a turning point", "sliding z") == (
+        "stopped at 0.123457 s, sliding z: a turning point")
+    assert run_outcome(0, 0.1234567, "", 0.2) == "stopped at 0.123457 s"
+    assert run_outcome(2, None, "the tip left the bed", 0.31234) == (
+        "no stop: the tip left the bed (the run ended at 0.3123 s)")
+    # a run without a stopping time never reads as stopped, whatever its status says
+    assert run_outcome(0, None, "t_max reached", 1.0).startswith("no stop")
+
+
+times_s = st.floats(0.01, 0.5, allow_nan=False)
+
+
+@given(st.lists(st.tuples(times_s, st.floats(-3e-6, 3e-6), st.floats(-3e-6, 3e-6),
+                          st.floats(-3e-6, 3e-6)), min_size=0, max_size=6))
+def test_methods_against_printed_counts_what_it_says(cases):
+    from granlib.chapters.prose import methods_against_printed
+
+    printed = [float(f"{p:.6g}") for p, *_ in cases]
+    times = {"heun": [p + a for p, (_, a, _, _) in zip(printed, cases, strict=True)],
+             "rk4": [p + b for p, (_, _, b, _) in zip(printed, cases, strict=True)],
+             "events": [p + c for p, (_, _, _, c) in zip(printed, cases, strict=True)]}
+    text = methods_against_printed(printed, times, {"heun": "Heun", "rk4": "RK4"})
+    if not cases:
+        assert "nothing to compare" in text
+        return
+
+    def gives(name):
+        return sum(float(f"{t:.6g}") == p for t, p in zip(times[name], printed, strict=True))
+
+    n = len(cases)
+    assert text.startswith(f"Of the {n} printed value{'s' if n > 1 else ''}, Heun gives "
+                           f"{gives('heun')} digit for digit")
+    assert f"RK4 at the same step gives {gives('rk4')} (" in text
+    worst = max(abs(t - p) for t, p in zip(times["events"], printed, strict=True))
+    assert f"by up to {1e6 * worst:.1f} µs" in text
+    earlier = all(t < p for t, p in zip(times["events"], printed, strict=True))
+    assert ("always earlier" in text) == earlier
+
+
+def test_methods_against_printed_refuses_mismatched_lists():
+    from granlib.chapters.prose import methods_against_printed
+
+    with pytest.raises(ValueError, match="one stopping time per printed value"):
+        methods_against_printed([0.1, 0.2], {"heun": [0.1], "events": [0.1, 0.2]}, {})
+
+
+@given(st.lists(times_s, max_size=6))
+def test_stops_by_speed_says_sooner_only_when_each_faster_impact_stopped_sooner(times):
+    from granlib.chapters.prose import stops_by_speed
+
+    text = stops_by_speed(times)
+    if len(times) < 2:
+        assert text == ""
+        return
+    assert ", ".join(f"{t:.6f}" for t in times) in text
+    sooner = all(a < b for a, b in pairwise(times))
+    assert text.endswith("the faster impact stops sooner.") == sooner
+    assert ("does not always stop sooner" in text) == (not sooner)

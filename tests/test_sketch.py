@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from granlib import sketch  # noqa: E402
+from granlib.chapters import sketch  # noqa: E402
 from granlib.params import DoublePendulum, SinglePendulum  # noqa: E402
 
 #: Same quantity through two code paths, both in double precision.

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_overview",
-           "printed_digits", "one_sided_change"]
+           "printed_digits", "one_sided_change", "run_outcome", "methods_against_printed",
+           "stops_by_speed"]
 
 
 @dataclass(frozen=True)
@@ -251,3 +252,79 @@ def one_sided_change(t_nominal: float, t_low: float | None, t_high: float | None
     """
     moves = [abs(t - t_nominal) for t in (t_low, t_high) if t is not None]
     return max(moves) if moves else math.nan
+
+
+def run_outcome(status: int, stopping_time: float | None, message: str, t_end: float,
+                stop_words: str | None = None, regime: str | None = None) -> str:
+    """How one run ended, as the model chapters' tables say it.
+
+    ``"stopped at 0.123456 s, sliding z: a turning point"`` (the regime at the stop and the
+    words of its stop kind, each when given) for a run that met the paper's criterion (status
+    0); ``"no stop: <message> (the run ended at 0.1234 s)"`` otherwise.
+    """
+    if status != 0 or stopping_time is None:
+        return f"no stop: {message} (the run ended at {t_end:.4f} s)"
+    return (f"stopped at {stopping_time:.6f} s" + (f", {regime}" if regime else "")
+            + (f": {stop_words}" if stop_words else ""))
+
+
+def _agrees(value: float, printed: float, significant: int) -> bool:
+    return float(f"{value:.{significant}g}") == printed
+
+
+def methods_against_printed(printed: Sequence[float], times: dict, labels: dict,
+                            exact: str = "events", significant: int = 6) -> str:
+    """How each fixed-step method and the exact solution compare with the printed values.
+
+    Parameters
+    ----------
+    printed : sequence of float
+        The paper's printed stopping times (s) of the cases compared.
+    times : dict
+        Method -> the stopping times (s) of the same cases, in the same order; ``exact`` is
+        the exact solution, the other keys fixed-step methods, named in that order.
+    labels : dict
+        Method -> how the sentence names it (``"the paper's method (Heun, $h = 10^{-6}$ s)"``).
+    exact, significant
+        The exact solution's key; the significant digits the paper prints.
+
+    A method "gives" a printed value when its time rounds to it at ``significant`` digits.
+    """
+    n = len(printed)
+    if n == 0:
+        return "None of these cases is one the paper printed, so there is nothing to compare with."
+    if any(len(t) != n for t in times.values()):
+        raise ValueError("times must hold one stopping time per printed value for each method")
+
+    def worst(name):
+        return max(abs(t - p) for t, p in zip(times[name], printed, strict=True))
+
+    def agreeing(name):
+        return sum(_agrees(t, p, significant) for t, p in zip(times[name], printed,
+                                                                  strict=True))
+
+    fixed = [m for m in times if m != exact]
+    parts = []
+    for k, name in enumerate(fixed):
+        gives = "gives" if k == 0 else "at the same step gives"
+        count = f"{agreeing(name)} digit for digit" if k == 0 else f"{agreeing(name)}"
+        parts.append(f"{labels[name]} {gives} {count} (largest difference "
+                     f"{1e6 * worst(name):.2f} µs)")
+    text = f"Of the {n} printed value{'s' if n > 1 else ''}, " + "; ".join(parts)
+    earlier = all(t < p for t, p in zip(times[exact], printed, strict=True))
+    text += (f"; the exact solution differs from them by up to {1e6 * worst(exact):.1f} µs"
+             + (", always earlier" if earlier else "") + ".")
+    return text
+
+
+def stops_by_speed(times_fastest_first: Sequence[float]) -> str:
+    """The stopping times (s) of the runs that stopped, from the fastest impact to the slowest,
+    and whether the faster impact always stopped sooner; empty for fewer than two runs."""
+    times = list(times_fastest_first)
+    if len(times) < 2:
+        return ""
+    sooner = all(a < b for a, b in pairwise(times))
+    return ("Ordered from the fastest impact to the slowest, the stopping times are "
+            + ", ".join(f"{t:.6f}" for t in times) + " s: "
+            + ("the faster impact stops sooner." if sooner
+               else "here a faster impact does not always stop sooner."))
