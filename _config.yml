@@ -166,7 +166,8 @@ sphinx:
       # they scroll if they must) in a small font with narrow gaps and columns no narrower
       # than a number of nine digits, so that none runs into the margin; a code name may
       # break after an underscore, and a paragraph with long unbreakable words stretches its
-      # spaces instead of overflowing.
+      # spaces instead of overflowing; in the index, a module's dotted name
+      # (granlib.solvers.integrators.SimulationResult) may break after each dot.
       preamble: |
         \setkeys{Gin}{width=\linewidth}
         \fvset{fontsize=\small}
@@ -177,3 +178,13 @@ sphinx:
         \let\granlibunderscore\textunderscore
         \DeclareRobustCommand{\_}{\granlibunderscore\ifmmode\else\penalty\exhyphenpenalty\hskip0pt\relax\fi}
         \AtBeginDocument{\pdfstringdefDisableCommands{\def\_{\textunderscore}}}
+        \ExplSyntaxOn
+        \cs_new_protected:Npn \granlib_dots_breakable:n #1
+          {
+            \tl_set:Nn \l_tmpa_tl {#1}
+            \tl_replace_all:Nnn \l_tmpa_tl { . } { . \penalty \exhyphenpenalty \hskip 0pt \relax }
+            \tl_use:N \l_tmpa_tl
+          }
+        \cs_set_eq:NN \granlibdotsbreakable \granlib_dots_breakable:n
+        \ExplSyntaxOff
+        \renewcommand{\sphinxstyleindexextra}[1]{ (\emph{\granlibdotsbreakable{#1}})}
