@@ -78,7 +78,7 @@ from .cases import (
 
 __all__ = ["parse_axis", "grid", "run_sweep", "sweep_rows", "read_rows", "MAX_CASES",
            "INVALID", "FAILED", "estimate_seconds", "remove_temp_files", "PROGRESS_MODES",
-           "write_cases", "row_digest", "resume_note", "written_files"]
+           "write_cases", "row_digest", "resume_note", "written_files", "refusals"]
 
 #: Most cases one sweep may hold (the product of its axes' lengths).
 MAX_CASES = 100_000
@@ -229,13 +229,7 @@ def checked_grid(kind, axes, method, until_rest):
     if not isinstance(method, str) or method not in METHODS[kind]:
         raise ParameterError(f"method must be one of {METHODS[kind]} (got {method!r})")
     check_flag("until_rest", until_rest)
-    reasons = []
-    for case in cases:
-        try:
-            validate_case(kind, case, method, until_rest)
-            reasons.append(None)
-        except ParameterError as exc:
-            reasons.append(str(exc))
+    reasons = refusals(kind, cases, method, until_rest)
     if any(r is not None for r in reasons):
         # a value of an axis that no case can use is a typo, not part of a map
         valid_somewhere = {(n, c[n]) for c, r in zip(cases, reasons, strict=True) if r is None
@@ -246,6 +240,19 @@ def checked_grid(kind, axes, method, until_rest):
         if not cases[0]:  # no axes: the one case is the defaults
             raise ParameterError(reasons[0])
     return cases, reasons
+
+
+def refusals(kind, cases, method, until_rest) -> list:
+    """For each case, None if :func:`~granlib.studies.cases.validate_case` accepts it, else
+    its one-line message (the row of a case that cannot run says why)."""
+    reasons = []
+    for case in cases:
+        try:
+            validate_case(kind, case, method, until_rest)
+            reasons.append(None)
+        except ParameterError as exc:
+            reasons.append(str(exc))
+    return reasons
 
 
 def _column(name: str) -> str:

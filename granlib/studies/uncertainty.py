@@ -423,7 +423,7 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     >>> s.runs, [i.name for i in s.sobol()]
     (32, ['beta', 'eta_h'])
     """
-    from .sweep import _check_jobs, _check_progress, _rows_of, read_rows, write_cases
+    from .sweep import _check_jobs, _check_progress, _rows_of, read_rows, refusals, write_cases
 
     if kind not in (*INPUTS, "chain"):
         raise ParameterError(f"model must be 'single', 'double' or 'chain' (got {kind!r})")
@@ -440,13 +440,7 @@ def run_study(kind: str, cases=None, vary=tuple(COEFFICIENTS), rel_range=DEFAULT
     jobs = _check_jobs(jobs)
     mode = _check_progress(progress)
     multipliers, runs = study_jobs(kind, facs, cases, n_base, seed)
-    reasons = []
-    for inputs in runs:
-        try:
-            validate_case(kind, inputs, method, False)
-            reasons.append(None)
-        except ParameterError as exc:
-            reasons.append(str(exc))
+    reasons = refusals(kind, runs, method, False)
     if csv is not None:
         counts = write_cases(kind, runs, reasons, csv, method, False, jobs, resume, mode,
                              isolate, scheduler)
