@@ -6,7 +6,12 @@ dq0 -3, -1.5, -0.1; events and euler at h = 2e-5 s), the double pendulum (75, 45
 links (events; euler, heun and rk4 at h = 1e-5 s, one link's fixed step euler only); the
 event-driven runs also with ``until_rest``.  Per
 case: the status, stopping time, final time, number of steps, final state, every smooth phase
-(start, end, regime, signs, what ended it) and a digest of the ``--json`` summary (JSON floats
+(start, end, regime, signs, what ended it) and a digest of the ``--json`` summary.  The
+distributed law (RFT, sideways calibration): chains of 1 to 3 links pinned at O (euler, heun,
+rk4 at h = 1e-5 s, through :func:`granlib.studies.cases.run_case`), the single and double
+pendulum as chains (rk4), and the free base (``base="free"``, v0 = (0.3, 2) m/s, from rest) of
+1 to 3 links under both laws and every fixed-step method, through
+:func:`granlib.models.chain.simulate_chain` (the engine alone: no summary digest) (JSON floats
 are written with ``repr``, which round-trips exactly).  Then the Explore chapter's grids (a
 small single and double grid, through :mod:`granlib.chapters.explore`) and one small sweep
 (:func:`granlib.studies.sweep.sweep_rows`, in this process), each as a digest of its JSON.
@@ -27,7 +32,8 @@ DOUBLE_RATES = (-5.0, -3.0, -1.0)
 
 
 def cases():
-    """``(label, kind, inputs, method, until_rest)`` of every recorded case."""
+    """``(label, kind, inputs, method, until_rest[, law])`` of every case run through
+    :func:`granlib.studies.cases.run_case`."""
     out = []
     for until_rest in (False, True):
         rest = " until_rest" if until_rest else ""
@@ -51,7 +57,23 @@ def cases():
             for method in fixed:
                 out.append((f"chain n={n} {method} h=1e-5", "chain",
                             {"n": n, "step": 1e-5}, method, False))
+    rft = {"law": "rft"}
+    for n in range(1, 4):
+        for method in ("euler", "heun", "rk4"):
+            out.append((f"chain n={n} rft {method} h=1e-5", "chain", {"n": n, "step": 1e-5},
+                        method, False, rft))
+    for kind in ("single", "double"):
+        out.append((f"{kind} rft rk4 h=1e-5", kind, {"step": 1e-5}, "rk4", False, rft))
     return out
+
+
+FREE_V0 = (0.3, 2.0)
+
+
+def free_cases():
+    """``(label, n, method, law)`` of the free-base runs (law None: the paper's point law)."""
+    return [(f"free n={n} {law or 'point'} {method} h=1e-5", n, method, law)
+            for n in range(1, 4) for law in (None, "rft") for method in ("euler", "heun", "rk4")]
 
 
 def _digest(value):
@@ -76,19 +98,32 @@ def _hex(x):
     return "None" if x is None else float(x).hex()
 
 
+def _line(label, result):
+    final = " ".join(_hex(v) for v in result.y[:, -1])
+    return (f"{label}: status {result.status} t_stop {_hex(result.stopping_time)} "
+            f"t_end {_hex(result.t[-1])} steps {int(result.steps)} y_end [{final}] "
+            f"phases [{_phases(result)}]")
+
+
 def record():
     """The record's lines, one per case, then the grids and the sweep."""
     from granlib.chapters import explore
-    from granlib.studies.cases import run_case
+    from granlib.models.chain import Chain, simulate_chain
+    from granlib.studies.cases import chain_defaults, resolve_law, run_case
     from granlib.studies.sweep import sweep_rows
 
     lines = []
-    for label, kind, inputs, method, until_rest in cases():
-        result, summary = run_case(kind, dict(inputs), method=method, until_rest=until_rest)
-        final = " ".join(_hex(v) for v in result.y[:, -1])
-        lines.append(f"{label}: status {result.status} t_stop {_hex(result.stopping_time)} "
-                     f"t_end {_hex(result.t[-1])} steps {int(result.steps)} y_end [{final}] "
-                     f"phases [{_phases(result)}] summary {_digest(summary)}")
+    for label, kind, inputs, method, until_rest, *law in cases():
+        result, summary = run_case(kind, dict(inputs), method=method, until_rest=until_rest,
+                                   law=law[0] if law else None)
+        lines.append(f"{_line(label, result)} summary {_digest(summary)}")
+    for label, n, method, law in free_cases():
+        d = chain_defaults(n)
+        chain = Chain(m=d["m"], L=d["L"])
+        result = simulate_chain(list(d["q0"]), [0.0] * n, chain, method=method, step=1e-5,
+                                base="free", v0=FREE_V0,
+                                law=resolve_law({"law": law}, chain) if law else None)
+        lines.append(_line(label, result))
     single = explore.single_grid([20.0, 30.0, 60.0], [-4.0, -2.0, -0.5], jobs=1)
     lines.append(f"explore single grid 3x3: {_digest(single)}")
     double = explore.double_grid([-5.0, -2.0], [-5.0, -1.0], samples=24, jobs=1)
