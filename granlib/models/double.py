@@ -277,8 +277,9 @@ def regime_rhs(t, y, p, mode_x, mode_z):
     out = np.empty(4)
     out[0] = y[2]
     out[1] = y[3]
-    out[2] = r[0] + r[2] * r[12] + r[3] * r[13]
-    out[3] = r[1] + r[4] * r[12] + r[5] * r[13]
+    # (the terms have the layout of granlib.solvers.events.layout(2): one q'' formula)
+    out[2] = events.regime_acceleration(r, 2, 0)
+    out[3] = events.regime_acceleration(r, 2, 1)
     return out
 
 

@@ -41,6 +41,7 @@ from typing import NamedTuple
 import numpy as np
 from numba.extending import register_jitable
 
+from ..solvers import events
 from ..solvers.compile_cache import jit
 from ..symbolic import _generated_chain as gen_chain
 from ..symbolic import _generated_free as gen_free
@@ -92,21 +93,26 @@ def coordinates(n, base="pinned"):
 class Kernels(NamedTuple):
     """The compiled functions of an n-link chain (each takes the packed parameters ``p``).
 
-    ``rate_into(y, p, out, M, b)``: dy/dt with Sign[V_E] at ``y`` into ``out`` (``M``, ``b``
-    work arrays (n, n), (n,)), returning ``(z_tip, deepest joint depth, mechanical energy)``
-    at ``y`` -- a plain (register_jitable) function for compiled callers, as ``info_of``,
-    ``joint_depth_of``, ``regime_terms_of`` and ``tip_rate_of``; ``regime_terms(y, p,
-    mode_x, mode_z)`` and ``regime_rhs(t, y, p, mode_x, mode_z)`` (:mod:`granlib.solvers.events`);
-    ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``;
-    ``tip_rate(y, p) -> dz_tip/dt``; ``state_info(y, p) -> (z_tip, deepest joint depth,
-    energy)``; ``joint_depths(y, p)``; ``terms(y, p)``: the generated outputs as an array;
-    ``info_of``: ``state_info`` for compiled callers.  ``kinematics``, ``tip_rate``,
-    ``state_info`` and ``joint_depths`` are Python functions on ``terms``.
-    ``held_rate_into(y, p, out, M, b, held)``: ``rate_into`` in the regime ``held`` (from
-    ``regime_of(y0, p, held)`` at a step's start y0: the signs of V_E, the last link's angle
-    and rate, V_E): the point law with those signs, the free base's held steps
-    (:mod:`granlib.models.fixed_step`); ``rft_held_rate_into``: the distributed law with
-    every element's direction of motion held (:func:`granlib.models.rft.held_distributed_force`).
+    For compiled callers (plain register_jitable functions):
+
+    - ``rate_into(y, p, out, M, b, held)``: dy/dt with Sign[V_E] at ``y`` into ``out``
+      (``M``, ``b`` work arrays (N, N), (N,); ``held`` unused: the signature of the held
+      rates), returning ``(z_tip, deepest joint depth, mechanical energy)`` at ``y``;
+      ``rft_rate_into``: the same under the distributed law
+      (:func:`granlib.models.rft.distributed_force`);
+    - ``held_rate_into``, ``rft_held_rate_into`` (same signature): the rate in the regime
+      ``held`` of a step's start y0 (``regime_of(y0, p, held)``: the signs of V_E, the last
+      link's angle and rate, V_E), the point law with those signs, the distributed law with
+      every element's direction of motion held
+      (:func:`granlib.models.rft.held_distributed_force`): a free base's held steps
+      (:mod:`granlib.models.fixed_step`);
+    - ``info_of`` (``state_info``), ``joint_depth_of``, ``regime_terms_of``, ``tip_rate_of``.
+
+    Compiled entry points: ``regime_terms(y, p, mode_x, mode_z)`` and ``regime_rhs(t, y, p,
+    mode_x, mode_z)`` (:mod:`granlib.solvers.events`), ``terms(y, p)``: the generated outputs
+    as an array.  Python functions on ``terms``: ``kinematics(y, p) -> (z_tip, V_Ex, V_Ez)``,
+    ``tip_rate(y, p) -> dz_tip/dt``, ``state_info(y, p) -> (z_tip, deepest joint depth,
+    energy)``, ``joint_depths(y, p)``.
     """
 
     n: int
@@ -229,40 +235,52 @@ def kernels(n: int, base: str = "pinned") -> Kernels:
             out[i] = r[i]
         return out
 
+    # The resistance added to b (b += J_E^T F, and the distributed law's moment on the last
+    # link), in the regime read off the state, or (hold) in the regime ``held`` of a step's
+    # start (regime_of's: the signs of V_E, the last link's angle and rate and V_E) -- one
+    # body each, ``hold`` a constant of the compiled closure that removes the other branch.
+
     @impl
-    def point_force(r, y, p, b):
-        # the paper's law at E: b += J_E^T F
+    def point_force(r, y, p, b, held, hold):
+        # the paper's law at E, its signs of V_E the state's or held[0:2]
         z, vx, vz = r[oz], r[ovx], r[ovz]
         if p[_ON] != 0.0 and z > 0.0:
             qn = y[N - 1]
+            s_x = held[0] if hold else forces.sign(vx)
+            s_z = held[1] if hold else forces.sign(vz)
             fx, fz = forces.resistance_force(
-                forces.sign(vx), forces.sign(vz), vx, vz, z, math.tan(qn), math.cos(qn),
-                p[_DC], p[_RHO], p[_G], p[_BETA], p[_ETAH], p[_ETAVP], p[_LAMP], p[_ETAVW],
-                p[_LAMW])
+                s_x, s_z, vx, vz, z, math.tan(qn), math.cos(qn), p[_DC], p[_RHO], p[_G],
+                p[_BETA], p[_ETAH], p[_ETAVP], p[_LAMP], p[_ETAVW], p[_LAMW])
             for i in range(N):
                 b[i] += r[ojx + i] * fx + r[ojz + i] * fz
 
     rft_base = HEAD + 3 * n     # the distributed law's block (granlib.models.rft.RFTLaw.pack)
 
     @impl
-    def distributed_force(r, y, p, b):
-        # the distributed law over the immersed part: b += J_E^T F + e_n T
+    def distributed_force(r, y, p, b, held, hold):
+        # the distributed law over the immersed part, every element's direction of motion
+        # its own or held at the start's (held[2:6])
         z, vx, vz = r[oz], r[ovx], r[ovz]
         if p[_ON] != 0.0 and z > 0.0:
-            fx, fz, torque = rft.distributed_force(y[N - 1], y[2 * N - 1], vx, vz, z,
-                                                   p[_DC], p[_RHO], p, rft_base)
+            if hold:
+                fx, fz, torque = rft.held_distributed_force(
+                    y[N - 1], y[2 * N - 1], vx, vz, z, p[_DC], p[_RHO], p, rft_base, held[2],
+                    held[3], held[4], held[5])
+            else:
+                fx, fz, torque = rft.distributed_force(y[N - 1], y[2 * N - 1], vx, vz, z,
+                                                       p[_DC], p[_RHO], p, rft_base)
             for i in range(N):
                 b[i] += r[ojx + i] * fx + r[ojz + i] * fz
             b[N - 1] += torque
 
-    def rate_for(add_force, tag):
-        def rate_into(y, p, out, M, b):
+    def rate_for(add_force, hold, tag):
+        def rate_into(y, p, out, M, b, held):
             r = terms_of(y, p)
             for i in range(N):
                 for j in range(N):
                     M[i, j] = r[i * N + j]
                 b[i] = r[of + i]
-            add_force(r, y, p, b)
+            add_force(r, y, p, b, held, hold)
             _cholesky(M, N)
             _cholesky_solve(M, b, N)
             for i in range(N):
@@ -276,56 +294,10 @@ def kernels(n: int, base: str = "pinned") -> Kernels:
         rate_into.__name__ = f"{tag}rate_into"
         return impl(rate_into)
 
-    rate_into = rate_for(point_force, "")
-    rft_rate_into = rate_for(distributed_force, "rft_")
-
-    @impl
-    def held_point_force(r, y, p, b, s_x, s_z):
-        # the paper's law at E with the signs of V_E given, not read off the state
-        z, vx, vz = r[oz], r[ovx], r[ovz]
-        if p[_ON] != 0.0 and z > 0.0:
-            qn = y[N - 1]
-            fx, fz = forces.resistance_force(
-                s_x, s_z, vx, vz, z, math.tan(qn), math.cos(qn), p[_DC], p[_RHO], p[_G],
-                p[_BETA], p[_ETAH], p[_ETAVP], p[_LAMP], p[_ETAVW], p[_LAMW])
-            for i in range(N):
-                b[i] += r[ojx + i] * fx + r[ojz + i] * fz
-
-    @impl
-    def held_distributed_force(r, y, p, b, held):
-        # the distributed law with every element's direction of motion held at the start's
-        z, vx, vz = r[oz], r[ovx], r[ovz]
-        if p[_ON] != 0.0 and z > 0.0:
-            fx, fz, torque = rft.held_distributed_force(
-                y[N - 1], y[2 * N - 1], vx, vz, z, p[_DC], p[_RHO], p, rft_base, held[2],
-                held[3], held[4], held[5])
-            for i in range(N):
-                b[i] += r[ojx + i] * fx + r[ojz + i] * fz
-            b[N - 1] += torque
-
-    def held_rate_for(point, tag):
-        # rate_into with the regime of a step's start held (``held``: regime_of's)
-        def held_rate_into(y, p, out, M, b, held):
-            r = terms_of(y, p)
-            for i in range(N):
-                for j in range(N):
-                    M[i, j] = r[i * N + j]
-                b[i] = r[of + i]
-            if point:
-                held_point_force(r, y, p, b, held[0], held[1])
-            else:
-                held_distributed_force(r, y, p, b, held)
-            _cholesky(M, N)
-            _cholesky_solve(M, b, N)
-            for i in range(N):
-                out[i] = y[N + i]
-                out[N + i] = b[i]
-
-        held_rate_into.__name__ = f"{tag}held_rate_into"
-        return impl(held_rate_into)
-
-    held_rate_into = held_rate_for(True, "")
-    rft_held_rate_into = held_rate_for(False, "rft_")
+    rate_into = rate_for(point_force, False, "")
+    rft_rate_into = rate_for(distributed_force, False, "rft_")
+    held_rate_into = rate_for(point_force, True, "held_")
+    rft_held_rate_into = rate_for(distributed_force, True, "rft_held_")
 
     @impl
     def regime_of(y, p, held):
@@ -414,11 +386,10 @@ def kernels(n: int, base: str = "pinned") -> Kernels:
 
     def regime_rhs(t, y, p, mode_x, mode_z):
         r = regime_terms(y, p, mode_x, mode_z)
-        fx, fz = r[lay_k + 6], r[lay_k + 7]
         out = np.empty(2 * N)
         for i in range(N):
             out[i] = y[N + i]
-            out[N + i] = r[i] + r[N + 2 * i] * fx + r[N + 2 * i + 1] * fz
+            out[N + i] = events.regime_acceleration(r, N, i)
         return out
 
     if base == "pinned":

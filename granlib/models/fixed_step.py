@@ -58,6 +58,42 @@ LAWS = ("point", "rft")
 BISECTIONS = 80
 
 
+def _stages(rate, size, name):
+    """``finish(scheme, y, h, p, w, M, b, held)``: the stages of a step from ``y`` after the
+    first, whose rate is already in ``w[0]``, on ``rate`` (a chain's rate with the signature
+    of :class:`granlib.models.dynamics.Kernels`' ``rate_into``); the new state goes to
+    ``w[5]`` (w: k1 ... k4, stage state, result).  Euler (scheme 0), Heun (1), RK4 (2).  A
+    plain (register_jitable) function named ``name`` (:func:`granlib.models.dynamics._impl_for`)."""
+    def finish(scheme, y, h, p, w, M, b, held):
+        k1, k2, k3, k4, ys, out = w[0], w[1], w[2], w[3], w[4], w[5]
+        if scheme == 0:
+            for j in range(size):
+                out[j] = y[j] + h * k1[j]
+            return
+        if scheme == 1:
+            for j in range(size):
+                ys[j] = y[j] + h * k1[j]
+            rate(ys, p, k2, M, b, held)
+            u = h * 0.5
+            for j in range(size):
+                out[j] = y[j] + u * k1[j] + u * k2[j]
+            return
+        for j in range(size):
+            ys[j] = y[j] + 0.5 * h * k1[j]
+        rate(ys, p, k2, M, b, held)
+        for j in range(size):
+            ys[j] = y[j] + 0.5 * h * k2[j]
+        rate(ys, p, k3, M, b, held)
+        for j in range(size):
+            ys[j] = y[j] + h * k3[j]
+        rate(ys, p, k4, M, b, held)
+        for j in range(size):
+            out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
+
+    finish.__qualname__ = finish.__name__ = name
+    return register_jitable(finish)
+
+
 @functools.cache
 def runner(n: int, law: str = "point", base: str = "pinned"):
     """The compiled fixed-step loop of a chain of ``n`` links under ``law`` (:data:`LAWS`):
@@ -97,72 +133,13 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
     name = _tag(n, base)
     size = 2 * N
 
-    def finish_step(scheme, y, h, p, w, M, b):
-        # the stages after the first from y, whose rate is already in w[0]; the new state
-        # goes to w[5] (w: k1 ... k4, stage state, result)
-        k1, k2, k3, k4, ys, out = w[0], w[1], w[2], w[3], w[4], w[5]
-        if scheme == 0:
-            for j in range(size):
-                out[j] = y[j] + h * k1[j]
-            return
-        if scheme == 1:
-            for j in range(size):
-                ys[j] = y[j] + h * k1[j]
-            rate_into(ys, p, k2, M, b)
-            u = h * 0.5
-            for j in range(size):
-                out[j] = y[j] + u * k1[j] + u * k2[j]
-            return
-        for j in range(size):
-            ys[j] = y[j] + 0.5 * h * k1[j]
-        rate_into(ys, p, k2, M, b)
-        for j in range(size):
-            ys[j] = y[j] + 0.5 * h * k2[j]
-        rate_into(ys, p, k3, M, b)
-        for j in range(size):
-            ys[j] = y[j] + h * k3[j]
-        rate_into(ys, p, k4, M, b)
-        for j in range(size):
-            out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
-
-    # a name of its own for this n (granlib.models.dynamics._impl_for)
-    finish_step.__qualname__ = finish_step.__name__ = f"{name}_{tag}finish_step_impl"
-    finish_step = register_jitable(finish_step)
-
-    def finish_held_step(scheme, y, h, p, w, M, b, held):
-        # finish_step in the regime ``held`` of its start in every stage (the point law's
-        # signs of V_E, the distributed law's directions of every element's motion).  (When
-        # the tip stops as E does, a link striking vertically without turning, a stage past
-        # the stop would otherwise take the withdrawing coefficients, and the stop would be
-        # located to O(h) only.)
-        k1, k2, k3, k4, ys, out = w[0], w[1], w[2], w[3], w[4], w[5]
-        if scheme == 0:
-            for j in range(size):
-                out[j] = y[j] + h * k1[j]
-            return
-        if scheme == 1:
-            for j in range(size):
-                ys[j] = y[j] + h * k1[j]
-            held_rate(ys, p, k2, M, b, held)
-            u = h * 0.5
-            for j in range(size):
-                out[j] = y[j] + u * k1[j] + u * k2[j]
-            return
-        for j in range(size):
-            ys[j] = y[j] + 0.5 * h * k1[j]
-        held_rate(ys, p, k2, M, b, held)
-        for j in range(size):
-            ys[j] = y[j] + 0.5 * h * k2[j]
-        held_rate(ys, p, k3, M, b, held)
-        for j in range(size):
-            ys[j] = y[j] + h * k3[j]
-        held_rate(ys, p, k4, M, b, held)
-        for j in range(size):
-            out[j] = y[j] + h * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) / 6.0
-
-    finish_held_step.__qualname__ = finish_held_step.__name__ = (
-        f"{name}_{tag}finish_held_step_impl")
-    finish_held_step = register_jitable(finish_held_step)
+    # one step's stages after the first, on the run's own rate (the regime read off each
+    # stage) and on the held rate (the regime of the step's start in every stage: when the
+    # tip stops as E does, a link striking vertically without turning, a stage past the stop
+    # would otherwise take the withdrawing coefficients, and the stop would be located to
+    # O(h) only)
+    finish_step = _stages(rate_into, size, f"{name}_{tag}finish_step_impl")
+    finish_held_step = _stages(held_rate, size, f"{name}_{tag}finish_held_step_impl")
 
     def run(y0, h, t_max, p, threshold, record_every, scheme, energy_tol):
         n_last = max(1, int(math.ceil(t_max / h * (1.0 - 1e-12))))
@@ -189,9 +166,9 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
         # The first stage of a step evaluates the generated terms at its initial state, so
         # the checks on the end of step i (tip, joints, energy) are made from stage 1 of step
         # i + 1: no extra evaluation per step.
-        rate_into(y, p, w[0], M, b)
-        held_stop = False
         held = np.empty(6)
+        rate_into(y, p, w[0], M, b, held)
+        held_stop = False
         while i < n_last:
             h_i = t_max - (n_last - 1) * h if i == n_last - 1 else h
             if free:
@@ -203,9 +180,9 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
                 finish_held_step(scheme, y, h_i, p, w, M, b, held)
                 held_stop = tip_rate(y_new, p) <= 0.0
                 if not held_stop:
-                    finish_step(scheme, y, h_i, p, w, M, b)
+                    finish_step(scheme, y, h_i, p, w, M, b, held)
             else:
-                finish_step(scheme, y, h_i, p, w, M, b)
+                finish_step(scheme, y, h_i, p, w, M, b, held)
             t_new = t_max if i == n_last - 1 else (i + 1) * h
             finite = True
             for j in range(size):
@@ -219,7 +196,7 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
                 y_prev[j] = y[j]
                 y[j] = y_new[j]
             i += 1
-            z, deepest, e = rate_into(y, p, w[0], M, b)  # stage 1 of the next step
+            z, deepest, e = rate_into(y, p, w[0], M, b, held)  # stage 1 of the next step
             if (i % ENERGY_CHECK_EVERY == 1 or i == n_last) and e > e_min + energy_tol:
                 status = 5  # end at the last state before the energy rose
                 for j in range(size):
@@ -248,7 +225,7 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
                     lo = 0.0
                     hi = h_i
                     regime_of(y_prev, p, held)
-                    rate_into(y_prev, p, w[0], M, b)  # k1 of every re-taken step
+                    rate_into(y_prev, p, w[0], M, b, held)  # k1 of every re-taken step
                     for _ in range(bisections):
                         mid = 0.5 * (lo + hi)
                         if mid <= lo or mid >= hi or hi - lo <= 4e-16 * (t_prev + hi):
@@ -256,7 +233,7 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
                         if held_stop:
                             finish_held_step(scheme, y_prev, mid, p, w, M, b, held)
                         else:
-                            finish_step(scheme, y_prev, mid, p, w, M, b)
+                            finish_step(scheme, y_prev, mid, p, w, M, b, held)
                         if tip_rate(y_new, p) > 0.0:
                             lo = mid
                         else:
@@ -265,7 +242,7 @@ def runner(n: int, law: str = "point", base: str = "pinned"):
                     if held_stop:
                         finish_held_step(scheme, y_prev, hi, p, w, M, b, held)
                     else:
-                        finish_step(scheme, y_prev, hi, p, w, M, b)
+                        finish_step(scheme, y_prev, hi, p, w, M, b, held)
                     for j in range(size):
                         y[j] = y_new[j]
                     t_new = t_prev + hi

@@ -237,23 +237,7 @@ def distributed_force(q, dq, v_ex, v_ez, z_tip, w, rho, law, base):
     ``z_tip``) and its moment about E on that link (N m), ``T = int sigma n . df``; the law
     packed at ``law[base:]`` (:meth:`RFTLaw.pack`).  The generalized force is
     ``J_E^T (F_x, F_z)`` plus ``T`` on the last link's coordinate."""
-    if z_tip <= 0.0:
-        return 0.0, 0.0, 0.0
-    nodes = int(law[base + 2])
-    x0 = base + 3 + 9
-    half = gen.rft_half_length(q, z_tip)[0]
-    f_x_total = 0.0
-    f_z_total = 0.0
-    torque = 0.0
-    for k in range(nodes):
-        sigma = half * law[x0 + k]
-        weight = half * law[x0 + nodes + k]
-        v_x, v_z, depth, n_x, n_z = gen.rft_element(q, dq, v_ex, v_ez, z_tip, sigma)
-        f_x, f_z = element_stress(q, v_x, v_z, depth, w, rho, law, base)
-        f_x_total += weight * f_x
-        f_z_total += weight * f_z
-        torque += weight * sigma * (n_x * f_x + n_z * f_z)
-    return f_x_total, f_z_total, torque
+    return _quadrature(q, dq, v_ex, v_ez, z_tip, w, rho, law, base, False, q, dq, v_ex, v_ez)
 
 
 @register_jitable
@@ -298,6 +282,16 @@ def held_distributed_force(q, dq, v_ex, v_ez, z_tip, w, rho, law, base, q_ref, d
     (:mod:`granlib.models.fixed_step`): a link that strikes the bed vertically without
     turning stops every element at once, and a stage past the stop would otherwise take the
     withdrawing stress.  Equal to :func:`distributed_force` while no element turns back."""
+    return _quadrature(q, dq, v_ex, v_ez, z_tip, w, rho, law, base, True, q_ref, dq_ref,
+                       v_ex_ref, v_ez_ref)
+
+
+@register_jitable
+def _quadrature(q, dq, v_ex, v_ez, z_tip, w, rho, law, base, hold, q_ref, dq_ref, v_ex_ref,
+                v_ez_ref):
+    # The Gauss-Legendre sum of both: each element's direction of motion is its own velocity,
+    # or (hold) its velocity in the reference state -- computed only then, a second
+    # rft_element per node being a third of a node's cost.
     if z_tip <= 0.0:
         return 0.0, 0.0, 0.0
     nodes = int(law[base + 2])
@@ -310,7 +304,10 @@ def held_distributed_force(q, dq, v_ex, v_ez, z_tip, w, rho, law, base, q_ref, d
         sigma = half * law[x0 + k]
         weight = half * law[x0 + nodes + k]
         v_x, v_z, depth, n_x, n_z = gen.rft_element(q, dq, v_ex, v_ez, z_tip, sigma)
-        r_x, r_z, _, _, _ = gen.rft_element(q_ref, dq_ref, v_ex_ref, v_ez_ref, z_tip, sigma)
+        r_x, r_z = v_x, v_z
+        if hold:
+            r_x, r_z, _, _, _ = gen.rft_element(q_ref, dq_ref, v_ex_ref, v_ez_ref, z_tip,
+                                                sigma)
         f_x, f_z = held_element_stress(q, v_x, v_z, r_x, r_z, depth, w, rho, law, base)
         f_x_total += weight * f_x
         f_z_total += weight * f_z
