@@ -615,13 +615,14 @@ def predicted_seconds(kind: str, inputs: dict, method: str, until_rest: bool) ->
     return seconds
 
 
-def _compute(kind, inputs, method, until_rest, law=None):
+def _compute(kind, inputs, method, until_rest, law=None, base="pinned", v0=None):
     """The run's summary, computed here when it is short, else on a worker process (always,
-    for the distributed law: its step costs a quadrature, which the estimate does not know)."""
-    job = (kind, inputs, method, until_rest) if law is None else (kind, inputs, method,
-                                                                  until_rest, law)
-    if law is not None or predicted_seconds(kind, inputs, method,
-                                            until_rest) > IN_PROCESS_SECONDS:
+    for the distributed law, whose step costs a quadrature, and for a free base: the estimate
+    knows neither)."""
+    odd = law is not None or base != "pinned"
+    job = (kind, inputs, method, until_rest, law, base, v0) if odd else (kind, inputs, method,
+                                                                         until_rest)
+    if odd or predicted_seconds(kind, inputs, method, until_rest) > IN_PROCESS_SECONDS:
         return _in_worker(case_summary, job)
     try:
         return case_summary(job)
@@ -663,23 +664,31 @@ def _chain_inputs(args):
 
 def _print_chain_summary(s):
     par = s["parameters"]
+    free = par.get("base") == "free"
 
     def joined(values):
         return ", ".join(f"{v:g}" for v in values)
 
-    print(f"chain of {par['n']} link{'s' if par['n'] > 1 else ''}, q0 = {joined(par['q0'])} "
-          f"deg, dq0 = {joined(par['dq0'])} rad/s, method {s['method']}")
+    base = " with a free base" if free else ""
+    v0 = f", v0 = ({joined(par['v0'])}) m/s" if free else ""
+    print(f"chain of {par['n']} link{'s' if par['n'] > 1 else ''}{base}, q0 = "
+          f"{joined(par['q0'])} deg, dq0 = {joined(par['dq0'])} rad/s{v0}, method "
+          f"{s['method']}")
     if par.get("law") == "rft":
         print(f"  resistance: distributed (RFT) over the immersed part, zeta = "
               f"{par['zeta']:.6g}, lambda = {par['rft_lambda']:.6g}, {par['rft_nodes']} nodes")
     ts = s["stopping_time"]
-    print(f"  {s['message']}" + (f": stopping time {ts:.6f} s" if ts is not None else ""))
     regimes = s["regimes"]
-    for ph in regimes[:12]:
-        print(f"  {ph['regime']:<12s} {ph['start']:.6f} -> {ph['end']:.6f} s  "
-              f"(ended by {ph['end_reason']})")
-    if len(regimes) > 12:
-        print(f"  ... {len(regimes) - 12} more regimes (see --json)")
+    if free:  # Marghitu & Lee's stop, and the regimes of a fixed-step run are one
+        print(f"  {s['message']}" + (f": the tip stops (dz_T/dt = 0) at {ts:.6f} s"
+                                     if ts is not None else f" ({regimes[-1]['end_reason']})"))
+    else:
+        print(f"  {s['message']}" + (f": stopping time {ts:.6f} s" if ts is not None else ""))
+        for ph in regimes[:12]:
+            print(f"  {ph['regime']:<12s} {ph['start']:.6f} -> {ph['end']:.6f} s  "
+                  f"(ended by {ph['end_reason']})")
+        if len(regimes) > 12:
+            print(f"  ... {len(regimes) - 12} more regimes (see --json)")
     if s.get("stop_kind") is not None:
         print(f"  at the stopping time: {s['stop_kind']}")
     if s.get("tip_rest_time") is not None:
@@ -693,6 +702,11 @@ def _print_chain_summary(s):
                        for i, (lo, hi) in enumerate(zip(s["q_min_deg"], s["q_max_deg"],
                                                         strict=True)))
     print(f"  {ranges}, tip depth up to {s['z_tip_max'] * 1e3:.2f} mm")
+    if free:
+        dx, dz = s["base_displacement"]
+        vx, vz = s["base_velocity"]
+        print(f"  O at the end: moved ({dx * 1e3:.2f}, {dz * 1e3:.2f}) mm, velocity "
+              f"({vx:.4f}, {vz:.4f}) m/s")
 
 
 def _chain_law(args):
@@ -704,91 +718,16 @@ def _chain_law(args):
     return {"law": args.law, **given}
 
 
-def _free_chain_summary(job):
-    """The ``--json`` summary of a free-base run ``job = (q0, dq0, chain, method, inputs, law,
-    base, v0)`` (top level: what a worker process computes and sends back)."""
-    from .models.chain import simulate_chain
-
-    q0, dq0, chain, method, v, law, base, v0 = job
-    r = simulate_chain(list(q0), list(dq0), chain, method=method, step=v["step"],
-                       t_max=v["t_max"], threshold=v["threshold"], law=law, base=base, v0=v0)
-    summary = {"model": "chain", "base": base, "method": method, "status": r.status,
-               "message": r.message, "stopping_time": r.stopping_time, "steps": int(r.steps),
-               "regimes": [ph.to_dict() for ph in r.phases]}
-    summary.update(r.extras)
-    parameters = {**v, "q0": [float(x) for x in q0], "dq0": [float(x) for x in dq0],
-                  "m": list(v["m"]), "L": list(v["L"]), "v0": list(v0), "base": base,
-                  "method": method, "until_rest": False}
-    if law is not None:
-        parameters.update(law.to_dict())
-    summary["parameters"] = parameters
-    return summary
-
-
-def _run_free_chain(args):
-    """``granlib chain --base free``: the inputs checked here, the run on a worker process that
-    a signal can stop at once (:func:`granlib.models.chain.simulate_chain`; a run takes a
-    tenth of a second to minutes, by its ``--t-max``, step and law)."""
-    from .models.chain import Chain, check_arguments, check_base
-    from .params import ResistanceCoefficients
-    from .studies.cases import COEFFICIENTS, resolve_chain, resolve_law
-
-    base, v0 = check_base(args.base, args.v0)
-    if args.until_rest:
-        raise ParameterError("--until-rest is the event-driven method's; a free base runs "
-                             "the fixed-step methods euler, heun, rk4")
-    inputs = _chain_inputs(args)
-    # the angles and rates are checked by the engine (a free link may strike vertically,
-    # q0 = 0, which the pinned chain's ranges refuse); the rest as for the pinned chain
-    given = {k: inputs.pop(k) for k in ("q0", "dq0") if k in inputs}
-    if "n" not in inputs and "m" not in inputs and "L" not in inputs and given:
-        inputs["n"] = len(next(iter(given.values())))
-    v = resolve_chain(inputs)
-    n = v["n"]
-    q0 = given.get("q0", v["q0"])
-    dq0 = given.get("dq0", (0.0,) * n)
-    chain = Chain(m=v["m"], L=v["L"], d_c=v["d_c"], rho=v["rho"], g=v["g"],
-                  coefficients=ResistanceCoefficients(**{k: v[k] for k in COEFFICIENTS}))
-    law = resolve_law(_chain_law(args), chain)
-    method = args.method or "rk4"
-    check_arguments(list(q0), list(dq0), chain, method, v["step"], v["t_max"], v["threshold"],
-                    law=law, base=base, v0=v0)
-    summary = _in_worker(_free_chain_summary, (q0, dq0, chain, method, v, law, base, v0))
-    if args.json:
-        print(json.dumps(summary, indent=2, allow_nan=False))
-        return 0
-
-    def joined(values):
-        return ", ".join(f"{x:g}" for x in values)
-
-    print(f"chain of {n} link{'s' if n > 1 else ''} with a free base, q0 = {joined(q0)} deg, "
-          f"dq0 = {joined(dq0)} rad/s, v0 = ({joined(v0)}) m/s, method {method}")
-    if law is not None:
-        print(f"  resistance: distributed (RFT) over the immersed part, zeta = {law.zeta:.6g}, "
-              f"lambda = {law.inertial:.6g}, {law.nodes} nodes")
-    ts = summary["stopping_time"]
-    regimes = summary["regimes"]
-    print(f"  {summary['message']}" + (f": the tip stops (dz_T/dt = 0) at {ts:.6f} s"
-                                       if ts is not None
-                                       else f" ({regimes[-1]['end_reason']})"))
-    ranges = ", ".join(f"q{i + 1} in [{lo:.2f}, {hi:.2f}] deg" for i, (lo, hi) in enumerate(
-        zip(summary["q_min_deg"], summary["q_max_deg"], strict=True)))
-    print(f"  {ranges}, tip depth up to {summary['z_tip_max'] * 1e3:.2f} mm")
-    dx, dz = summary["base_displacement"]
-    vx, vz = summary["base_velocity"]
-    print(f"  O at the end: moved ({dx * 1e3:.2f}, {dz * 1e3:.2f}) mm, velocity ({vx:.4f}, "
-          f"{vz:.4f}) m/s")
-    return 0
-
-
 def _run_chain(args):
-    if args.base != "pinned" or args.v0 is not None:
-        return _run_free_chain(args)
+    """``granlib chain``: pinned at O or with a free base (``--base free``, ``--v0``); the
+    inputs checked here (:func:`granlib.studies.cases.validate_case`), the run in this
+    process when it is short, else on a worker that a signal can stop at once (always for the
+    distributed law and a free base, :func:`_compute`)."""
     inputs = _chain_inputs(args)
     law = _chain_law(args)
-    method = args.method or ("rk4" if args.law == "rft" else "events")
-    validate_case("chain", inputs, method, args.until_rest, law)
-    summary = _compute("chain", inputs, method, args.until_rest, law)
+    method = args.method or ("rk4" if args.law == "rft" or args.base == "free" else "events")
+    validate_case("chain", inputs, method, args.until_rest, law, args.base, args.v0)
+    summary = _compute("chain", inputs, method, args.until_rest, law, args.base, args.v0)
     if args.json:
         print(json.dumps(summary, indent=2, allow_nan=False))
     else:

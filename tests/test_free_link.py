@@ -450,6 +450,38 @@ def test_the_command_line_refuses_bad_free_base_input_in_one_line(capsys, argv, 
     assert re.search(name, err), err
 
 
+def test_a_case_with_a_free_base_runs_as_the_engine_does():
+    # granlib.studies.cases carries the base: one check and one run for every entry point
+    from granlib.studies.cases import case_summary, run_case, validate_case
+
+    inputs = {"q0": [32.0], "m": [0.3], "L": [0.3], "step": 1e-5}
+    result, summary = run_case("chain", inputs, "heun", base="free", v0=(-0.1, 2.0))
+    r = simulate_chain((32.0,), (0.0,), LINK, method="heun", step=1e-5, base="free",
+                       v0=(-0.1, 2.0))
+    assert result.stopping_time == r.stopping_time and np.array_equal(result.y, r.y)
+    assert summary["base"] == "free" and summary["parameters"]["v0"] == [-0.1, 2.0]
+    assert summary["parameters"]["dq0"] == [0.0] and summary["parameters"]["n"] == 1
+    assert case_summary(("chain", inputs, "heun", False, None, "free", (-0.1, 2.0))) == summary
+    pinned = run_case("chain", {"n": 2})[1]
+    assert "base" not in pinned and "v0" not in pinned["parameters"]
+    # a free link may strike vertically; the pinned chain's range refuses it
+    v, chain = validate_case("chain", {"q0": [0.0]}, "rk4", base="free", v0=(0.0, 2.0))
+    assert v["q0"] == (0.0,) and chain.n == 1
+    with pytest.raises(ParameterError, match="q0"):
+        validate_case("chain", {"q0": [0.0]}, "rk4")
+    for kwargs, name in [({"base": "free"}, "base and v0"), ({"v0": (0.0, 1.0)}, "base and v0")]:
+        with pytest.raises(ParameterError, match=name):
+            validate_case("single", {}, "events", **kwargs)
+        with pytest.raises(ParameterError, match=name):
+            run_case("double", {}, "events", **kwargs)
+    with pytest.raises(ParameterError, match="until_rest"):
+        validate_case("chain", {}, "rk4", True, base="free")
+    with pytest.raises(ParameterError, match="base must be one of"):
+        validate_case("chain", {}, "rk4", base="loose")
+    with pytest.raises(ParameterError, match="q0 must be a list"):
+        validate_case("chain", {"q0": [1.0] * 7}, "rk4", base="free")
+
+
 def test_the_command_lines_bases_are_the_engines():
     from granlib.cli import BASES as CLI_BASES
     from granlib.models.chain import BASES as ENGINE_BASES

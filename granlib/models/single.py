@@ -52,9 +52,8 @@ from ..solvers.integrators import (
     guarded_solve_ivp,
     instability_tolerance,
     make_euler_step,
-    missed_crossing,
-    missed_crossing_compiled,
     put_column,
+    scan_piece,
     track_extremes,
     trimmed,
 )
@@ -347,15 +346,13 @@ def _missed(sol, t0, t_end, p, sgn_x, sgn_z, args=None):
     back, or q' or q leaving the side the phase's frozen signs assume and coming back.  Returns
     ``(t, y, reason)`` or None."""
     checks = [(lambda y: _ztip(y, p), "leave")] + _sign_checks(sgn_x, sgn_z)
-    if args is not None:
-        # compiled: the same checks on the phase's event values (tip + tolerance, q', q)
-        s_rate, s_angle = _factor_signs(sgn_x, sgn_z)
-        spec = [(2, 1.0, args[-1]), (0, s_rate, 0.0), (1, s_angle, 0.0)]
-        return missed_crossing_compiled(
-            sol, t0, t_end, _phase_events_c, args, 4,
-            [(*sp, g, label) for sp, (g, label) in zip(spec, checks, strict=True)],
-            tol=1e-12 * p[_L])
-    return missed_crossing(sol, t0, t_end, checks, tol=1e-12 * p[_L])
+    # each as its slot of the phase's compiled event values (tip + tolerance, q', q)
+    s_rate, s_angle = _factor_signs(sgn_x, sgn_z)
+    offset = 0.0 if args is None else args[-1]
+    spec = [(2, 1.0, offset), (0, s_rate, 0.0), (1, s_angle, 0.0)]
+    return scan_piece(sol, t0, t_end,
+                      [(*sp, g, label) for sp, (g, label) in zip(spec, checks, strict=True)],
+                      None if args is None else (_phase_events_c, args, 4), tol=1e-12 * p[_L])
 
 
 def _linear(ts, ys):

@@ -59,8 +59,7 @@ from .integrators import (
     Phase,
     guarded_solve_compiled,
     guarded_solve_ivp,
-    missed_crossing,
-    missed_crossing_compiled,
+    scan_piece,
     trimmed,
 )
 from .integrators import event as _event
@@ -548,11 +547,8 @@ def _missed_crossing(model: RegimeModel, sol, t0, t_end, modes, p, args):
         depths = model.joint_depths
         checks += [(5 + j, -1.0, 0.0, lambda y, j=j: -depths(y, p)[j], ("joint", j + 1))
                    for j in range(model.n - 1)]
-    if model.compiled is not None:
-        found = missed_crossing_compiled(sol, t0, t_end, model.compiled[1], args,
-                                         5 * model.n + 5, checks)
-    else:
-        found = missed_crossing(sol, t0, t_end, [c[3:] for c in checks])
+    found = scan_piece(sol, t0, t_end, checks, None if model.compiled is None else (
+        model.compiled[1], args, 5 * model.n + 5))
     return None if found is None else (found[0], found[1], [found[2]])
 
 

@@ -43,7 +43,7 @@ __all__ = ["RK4_TABLEAU", "make_euler_step", "make_rk4_step", "Phase", "Simulati
            "PiecewiseSolution", "event", "STATUS_MESSAGES", "REST_MESSAGES",
            "JOINT_IN_BED", "CountedRHS", "StepBudgetExceeded", "MAX_RHS_EVALUATIONS",
            "guarded_solve_ivp", "guarded_solve_compiled",
-           "missed_crossing", "missed_crossing_compiled", "trimmed", "track_extremes",
+           "missed_crossing", "missed_crossing_compiled", "scan_piece", "trimmed", "track_extremes",
            "instability_tolerance", "ENERGY_CHECK_EVERY", "ENERGY_RISE_TOL", "SURFACE_TOL",
            "put_column"]
 
@@ -363,6 +363,19 @@ def missed_crossing(sol, t0, t_end, checks, tol=1e-12, samples=SCAN_SAMPLES):
                     return float(root), at(root), label
             prev = s
     return None
+
+
+def scan_piece(sol, t0, t_end, checks, compiled=None, tol=1e-12):
+    """The missed-crossing scan of one smooth piece on whichever solver computed it: ``checks``
+    are ``(index, sign, offset, g, label)`` (:func:`missed_crossing_compiled`'s); ``compiled``
+    is ``(events_fn, args, n_events)`` for a piece of the compiled DOP853, whose samples are
+    scanned with its compiled event function, or None for solve_ivp's, scanned with the
+    ``g``'s (:func:`missed_crossing`).  Returns ``(t, y, label)`` or None."""
+    if compiled is not None:
+        events_fn, args, n_events = compiled
+        return missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks,
+                                        tol=tol)
+    return missed_crossing(sol, t0, t_end, [c[3:] for c in checks], tol=tol)
 
 
 def missed_crossing_compiled(sol, t0, t_end, events_fn, args, n_events, checks, tol=1e-12,

@@ -208,16 +208,20 @@ def _check_pendulum_inputs(kind, inputs):
 
 
 def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: bool = False,
-                  law: dict | None = None):
+                  law: dict | None = None, base: str = "pinned", v0=None):
     """Check one case's inputs without simulating.
 
     Raises :class:`~granlib.params.ParameterError` naming the first bad input and its range.
     For ``kind="chain"`` the inputs returned are :func:`resolve_chain`'s and the model is a
-    :class:`granlib.models.chain.Chain`; ``law`` (the chain's only) is :func:`resolve_law`'s
-    input.
+    :class:`granlib.models.chain.Chain`; ``law`` is :func:`resolve_law`'s input (a pendulum
+    under the distributed law is checked as the chain of its links, :func:`pendulum_as_chain`);
+    ``base`` and ``v0`` (the chain's only) are :func:`granlib.models.chain.check_base`'s: a
+    free base's angles and rates are checked by the engine's ranges (a free link may strike
+    vertically), its rates default to 0 and ``n`` to the length of the angles given.
     """
     if kind == "chain":
-        return _validate_chain(inputs, method, until_rest, law)[:2]
+        return _validate_chain(inputs, method, until_rest, law, base, v0)[:2]
+    _pinned_only(base, v0)
     if _distributed(law):
         return _validate_chain(pendulum_as_chain(kind, inputs), method, until_rest, law)[:2]
     if law is not None:
@@ -248,12 +252,13 @@ def validate_case(kind: str, inputs: dict, method: str = "events", until_rest: b
 
 
 def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool = False,
-             law: dict | None = None):
+             law: dict | None = None, base: str = "pinned", v0=None):
     """Run one case; return ``(result, summary)`` with ``summary`` the ``--json`` object.
 
     ``inputs`` maps input names (see :data:`INPUTS`) to values; missing ones take the defaults.
     ``kind="chain"``: the inputs of :data:`CHAIN_INPUTS`, :data:`CHAIN_LISTS` and the per-link
-    entries (:func:`resolve_chain`).
+    entries (:func:`resolve_chain`), and its ``base`` and ``v0`` (:func:`validate_case`; a free
+    base's summary also holds ``base``, and its parameters ``base`` and ``v0``).
 
     Examples
     --------
@@ -263,7 +268,8 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
     events 0 0.430262
     """
     if kind == "chain":
-        return _run_chain(inputs, method, until_rest, law)
+        return _run_chain(inputs, method, until_rest, law, base, v0)
+    _pinned_only(base, v0)
     if _distributed(law):
         # the distributed law runs on the chain's engine: the pendulum as a chain of its links
         return _run_chain(pendulum_as_chain(kind, inputs), method, until_rest, law)
@@ -305,10 +311,12 @@ def run_case(kind: str, inputs: dict, method: str = "events", until_rest: bool =
 
 def case_summary(job):
     """``run_case(*job)``'s summary alone (picklable: what a worker process sends back);
-    ``job`` is ``(kind, inputs, method, until_rest)`` or with a fifth item, the law."""
-    kind, inputs, method, until_rest, *law = job
-    return run_case(kind, inputs, method=method, until_rest=until_rest,
-                    law=law[0] if law else None)[1]
+    ``job`` is ``(kind, inputs, method, until_rest)``, or with a fifth item, the law, and a
+    sixth and seventh, the chain's base and v0."""
+    kind, inputs, method, until_rest, *more = job
+    law, base, v0 = [*more, *(None, "pinned", None)[len(more):]]
+    return run_case(kind, inputs, method=method, until_rest=until_rest, law=law, base=base,
+                    v0=v0)[1]
 
 
 # -- the chain of n links (granlib.models.chain)
@@ -579,22 +587,46 @@ def resolve_law(law: dict | None, chain):
     return RFTLaw(zeta=zeta, inertial=inertial, nodes=nodes)
 
 
-def _validate_chain(inputs, method, until_rest, law=None):
+def _pinned_only(base, v0):
+    if base != "pinned" or v0 is not None:
+        raise ParameterError("base and v0 are a chain's (kind 'chain'): a pendulum is pinned "
+                             "at O")
+
+
+def _validate_chain(inputs, method, until_rest, law=None, base="pinned", v0=None):
     if not isinstance(inputs, dict):
         raise ParameterError(f"inputs must be a dict of parameter name -> value (got "
                              f"{inputs!r})")
     if not isinstance(method, str) or method not in METHODS["chain"]:
         raise ParameterError(f"method must be one of {METHODS['chain']} (got {method!r})")
     check_flag("until_rest", until_rest)
-    v = resolve_chain(inputs)
-    check_positive("step", v["step"])  # ignored by events, still a mistake if not positive
-    from ..models.chain import Chain, check_arguments
+    from ..models.chain import Chain, check_arguments, check_base
 
+    base, v0 = check_base(base, v0)
+    if base == "free":
+        if until_rest:
+            raise ParameterError("until_rest (--until-rest) is the event-driven method's; a "
+                                 "free base runs the fixed-step methods euler, heun, rk4")
+        # the angles and rates are checked by the engine (a free link may strike vertically,
+        # q0 = 0, which the pinned chain's ranges refuse); the rest as for the pinned chain
+        inputs = dict(inputs)
+        given = {k: _check_list(k, inputs.pop(k)) for k in ("q0", "dq0") if k in inputs}
+        if given and not {"n", "m", "L"} & set(inputs):
+            inputs["n"] = len(next(iter(given.values())))
+        v = resolve_chain(inputs)
+        v["q0"] = given.get("q0", v["q0"])
+        v["dq0"] = given.get("dq0", (0.0,) * v["n"])
+    else:
+        v = resolve_chain(inputs)
+    check_positive("step", v["step"])  # ignored by events, still a mistake if not positive
     chain = Chain(m=v["m"], L=v["L"], d_c=v["d_c"], rho=v["rho"], g=v["g"],
                   coefficients=ResistanceCoefficients(**{n: v[n] for n in COEFFICIENTS}))
     rft_law = resolve_law(law, chain)
-    check_arguments(list(v["q0"]), list(v["dq0"]), chain, method, v["step"], v["t_max"],
-                    v["threshold"], None, until_rest, 200, rft_law)
+    q0, dq0, *_ = check_arguments(list(v["q0"]), list(v["dq0"]), chain, method, v["step"],
+                                  v["t_max"], v["threshold"], None, until_rest, 200, rft_law,
+                                  base=base, v0=v0)
+    if base == "free":
+        v["q0"], v["dq0"], v["base"], v["v0"] = tuple(q0), tuple(dq0), base, v0
     return v, chain, rft_law
 
 
@@ -613,14 +645,17 @@ def _plain(value):
     return value
 
 
-def _run_chain(inputs, method, until_rest, law=None):
+def _run_chain(inputs, method, until_rest, law=None, base="pinned", v0=None):
     from ..models.chain import simulate_chain
 
-    v, chain, rft_law = _validate_chain(inputs, method, until_rest, law)
+    v, chain, rft_law = _validate_chain(inputs, method, until_rest, law, base, v0)
+    free = v.get("base") == "free"
     result = simulate_chain(list(v["q0"]), list(v["dq0"]), chain, method=method,
                             step=v["step"], t_max=v["t_max"], threshold=v["threshold"],
-                            until_rest=until_rest, law=rft_law)
-    raw = {"model": "chain", "method": result.method, "status": int(result.status),
+                            until_rest=until_rest, law=rft_law,
+                            **({"base": "free", "v0": v["v0"]} if free else {}))
+    raw = {"model": "chain", **({"base": "free"} if free else {}), "method": result.method,
+           "status": int(result.status),
            "message": result.message, "stopping_time": _num(result.stopping_time),
            "steps": int(result.steps), "regimes": [ph.to_dict() for ph in result.phases]}
     raw.update(result.extras)
@@ -635,6 +670,8 @@ def _run_chain(inputs, method, until_rest, law=None):
             **{k: v[k] for k in CHAIN_INPUTS if k != "n"}}
     if not is_fixed_step(method):
         used["step"] = None
+    if free:  # (the pinned chain's summary is the one it always was)
+        used.update(v0=list(v["v0"]), base="free")
     summary["parameters"] = {**used, "method": method, "until_rest": until_rest}
     if rft_law is not None:  # (the point law's summary is the one it always was)
         summary["parameters"].update(rft_law.to_dict())
