@@ -1,9 +1,16 @@
-"""granlib: a single and a double pendulum plunging into granular matter.
+"""granlib: a kinematic chain plunging into granular matter.
 
 A reproduction, and extension, of Lee & Marghitu, *Impact of a Planar Kinematic Chain with
 Granular Matter* (The Mathematica Journal): the resistance force of Eq. (1)-(4), the equations of
-motion of both models derived with sympy, the paper's fixed-step methods and exact event-driven
-solutions.
+motion derived with sympy and the numerics generated from them, the paper's fixed-step methods
+and exact event-driven solutions for the single and the double pendulum; beyond the paper, a
+chain of n links (pinned at O or with a free base), a second resistance law (resistive force
+theory over the immersed part) and the studies of the later chapters.
+
+``import granlib`` is cheap (no numpy, no numba): the names of ``__all__`` are loaded on first
+use.  The package points numba's disk cache at a folder named after a digest of the compiled
+modules' sources (``granlib.numba_cache_key``), so that an edit of compiled code is never
+answered with the machine code of before.
 """
 
 __all__ = ["DoublePendulum", "ParameterError", "ResistanceCoefficients", "SinglePendulum",

@@ -3,7 +3,10 @@
 Every physical parameter and coefficient has a flag (see :data:`granlib.studies.cases.INPUTS`).  Bad
 input ends with exit code 2 and one line on stderr naming the parameter and its allowed range;
 ``--json`` prints one JSON object.  ``sweep`` takes each input as a value, a comma list or
-``START:STOP:N`` and writes one CSV row per case.
+``START:STOP:N`` and writes one CSV row per case.  ``--law rft`` (``single``, ``double``,
+``chain``) runs the distributed law of :mod:`granlib.models.rft` on the chain's fixed-step
+engine, and ``chain --base free`` drops a chain with a free base; sweeps and ``uq`` run the
+point law on a pinned base only.
 
 Signals.  A compiled loop cannot be interrupted from inside: a signal is handled when the
 compiled call returns.  So a run that can last (``reproduce``, ``sweep``, ``uq``, a fixed-step
@@ -12,7 +15,8 @@ run of many steps, an until-rest run with a long ``--t-max``) runs on a worker p
 ``sweep --jobs 1``.  A ``single``, ``double`` or ``chain`` run predicted (``predicted_seconds``) to
 compute for at most ``IN_PROCESS_SECONDS`` runs in this process: every ``--method
 events`` run (an until-rest one up to five times the default ``--t-max``) and the single
-pendulum's Euler at its default step.  That saves the worker's start (about a second: a new
+pendulum's Euler at its default step; a run under the distributed law or with a free base
+always goes to a worker.  That saves the worker's start (about a second: a new
 interpreter that imports numpy and numba and loads the compiled code again); the output is the
 same.  On SIGINT or SIGTERM the workers are killed at once, a temporary file being written is
 removed, one line is printed and the exit code is 130 (SIGINT) or 143 (SIGTERM); in this

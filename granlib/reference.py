@@ -1,5 +1,5 @@
-"""The published numbers this book compares with: the one table used for comparison, never in
-a computation.
+"""The published numbers this book compares with, as published: used for comparison (and for
+the frames of the paper's figures), never in a computation.
 
 Sources:
 
@@ -9,7 +9,9 @@ Sources:
 * Marghitu & Lee, *Analytical and Experimental Analysis of a Free Link in Contact with a
   Granular Medium*, The Scientific World Journal 2013, 808574 (doi 10.1155/2013/808574) -- the
   measured stopping times of a free link dropped into a granular bed
-  (:data:`FREE_LINK_MEASURED`), the one experiment of this resistance law's family.
+  (:data:`FREE_LINK_MEASURED`), the one experiment of this resistance law's family, and its
+  eta_v and lambda (:data:`FREE_LINK_COEFFICIENTS`: the paper's own values, which is why the
+  free-link study runs the paper's coefficients).
 """
 
 from __future__ import annotations

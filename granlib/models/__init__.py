@@ -10,14 +10,15 @@
 * :mod:`granlib.models.double` -- the double pendulum (``events``, ``heun``, the paper's, and
   ``rk4``), with its closed-form 2 x 2 terms;
 * :mod:`granlib.models.chain` -- a chain of 1 ... 6 links on the generated terms of
-  :mod:`granlib.models.dynamics`, with every method;
+  :mod:`granlib.models.dynamics`, pinned at O with every method, or with a free base
+  (``base="free"``, Marghitu & Lee's free link) with the fixed-step ones;
 * :mod:`granlib.models.kernels`, :mod:`granlib.models.dynamics`,
   :mod:`granlib.models.fixed_step` -- the generated functions and the force law compiled, a
   chain's terms for each n, and the chain's fixed-step loop.
 
 Every model answers with the records of :mod:`granlib.solvers.integrators` and runs on the
-methods of :mod:`granlib.solvers`; a model imports the symbolic layer and the methods, never a
-study or a chapter.
+methods of :mod:`granlib.solvers` or on its own fixed-step loop; a model imports
+:mod:`granlib.params`, the symbolic layer and the methods, never a study or a chapter.
 
 Written twice, on purpose: the double pendulum keeps its closed-form accelerations (Cramer's
 rule on the generated 2 x 2 terms) and its own fixed-step loop on scalars, beside the chain's

@@ -13,12 +13,17 @@ methods in their own modules:
     (:func:`granlib.models.single.simulate_single`).
 ``euler``, ``heun``, ``rk4``
     Fixed step, Sign[V_E] at every stage (:mod:`granlib.models.fixed_step`), stopping at the first
-    step end where every ``|q_i'|`` is below the threshold.  For one link, only ``euler``,
-    the paper's single-pendulum method with its two phases.
+    step end where every ``|q_i'|`` is below the threshold.  For one link under the point
+    law, only ``euler``, the paper's single-pendulum method with its two phases.
 
 A run also ends, with status 7, when a joint above the tip reaches the bed's surface: the
 resistance law acts on the last link's immersed part only, so the model does not cover a
 joint dipping in (the message names the joint).
+
+**Two resistance laws** (``law=``): None, the paper's point force at E, with every method
+above; or an :class:`~granlib.models.rft.RFTLaw`, resistive force theory over the immersed
+part of the last link (:mod:`granlib.models.rft`), with the fixed-step methods only -- for one
+link too, on the chain's loop (its criterion ``|q_1'|`` below the threshold).
 
 **A free base** (``base="free"``, Marghitu & Lee 2013, "Analytical and Experimental Analysis
 of a Free Link in Contact with a Granular Medium"): O is not pinned but moves with the chain,

@@ -1,4 +1,4 @@
-r"""The double pendulum striking the bed (Eq. 6-7 of the paper) and its two solution methods.
+r"""The double pendulum striking the bed (Eq. 6-7 of the paper) and its three solution methods.
 
 State ``y = (q1, q2, q1', q2')`` (rad, rad/s).  The generated Eq. (6)-(7) read
 
@@ -21,14 +21,17 @@ The methods (``method=``):
     Filippov sliding mode that the 20-fold jump of the vertical static coefficient between
     plunging and withdrawing creates -- and the force component is the equivalent control that
     keeps it at zero, which must lie within the static bounds.  Each regime is integrated with
-    scipy's DOP853 (rtol 1e-11) with the regime frozen; its end (a velocity component reaching
-    zero, an equivalent force reaching a bound, the tip leaving the bed, the stopping criterion)
-    is located by solve_ivp's events.  At a switch, the new modes are the unique solution of a
-    small box-constrained mixed linear complementarity problem (MLCP) on the components whose
-    velocity is zero.
+    DOP853 (rtol 1e-11) with the regime frozen -- the compiled one of
+    :mod:`granlib.solvers.dopri` (:data:`COMPILED_SOLVER`), scipy's method step for step --
+    and its end (a velocity component reaching zero, an equivalent force reaching a bound, the
+    tip leaving the bed, a joint reaching the surface, the stopping criterion) is located by
+    the solver's events.  At a switch, the new modes are the unique solution of a small
+    box-constrained mixed linear complementarity problem (MLCP) on the components whose
+    velocity is zero.  The engine is :mod:`granlib.solvers.events`, shared with the chain.
 ``heun``
-    The same loop with Heun's second-order step: the method whose stopping times match every
-    digit the paper prints for the double pendulum at h = 1e-6 s, although the paper names RK4.
+    The loop of ``rk4`` (below) with Heun's second-order step: the method whose stopping
+    times match every digit the paper prints for the double pendulum at h = 1e-6 s, although
+    the paper names RK4.
 ``rk4``
     The paper's method as it names it: classical RK4 with a fixed step (1e-6 s) on the whole
     interval, the signs of V_E evaluated by ``sign()`` at every stage (Mathematica's
@@ -42,7 +45,7 @@ The methods (``method=``):
     in the whole run) or changes sign every few tens of steps (-1 rad/s).  That error is O(h):
     the stopping time converges to the ``events`` one at first order.
 
-Stopping time (both methods): the first time at which ``max(|q1'|, |q2'|)`` falls below the
+Stopping time (every method): the first time at which ``max(|q1'|, |q2'|)`` falls below the
 threshold.
 """
 

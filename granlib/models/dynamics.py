@@ -10,18 +10,22 @@ The generated equations (:func:`granlib.symbolic.derivation.derive_chain`,
     F = (F_x, F_z),
 
 M the n x n mass matrix, J_E = dV_E/dq' the 2 x n Jacobian of the velocity of the material
-point of the last link at E, and F the resistance of Eq. (1)-(4) at E.  M q'' is solved by
-Cholesky (M is symmetric positive definite).
+point of the last link at E, and F the resistance of Eq. (1)-(4) at E; under the distributed
+law (:mod:`granlib.models.rft`) the generalized force is :math:`J_E^T F + e_n T`, F and the
+moment T about E summed over the immersed length.  M q'' is solved by Cholesky (M is
+symmetric positive definite).
 
 :func:`kernels` compiles, once per n and cached on disk, the functions every method needs:
-the sign-law rate (the fixed-step methods), the regime terms and right-hand side of
-:mod:`granlib.solvers.events`, the kinematics of the tip and of E, the joints' depths and the
-energies.  Each calls the generated ``chain{n}_terms`` directly, so that n is a compile-time
-constant and nothing is copied between them.
+the sign-law rate and the distributed law's rate (the fixed-step methods), each also with
+the regime of a step's start held (a free base's steps), the regime terms and right-hand side
+of :mod:`granlib.solvers.events`, the kinematics of the tip and of E, the joints' depths and
+the energies.  Each calls the generated ``chain{n}_terms`` directly, so that n is a
+compile-time constant and nothing is copied between them.
 
-Packed parameters ``p`` (:meth:`granlib.models.chain.Chain.pack`): ``n, d_c, rho, g, on`` and the
-six coefficients (:meth:`granlib.params.ResistanceCoefficients`), then the masses, the
-lengths and the impact angles (rad) of the n links.
+Packed parameters ``p`` (:meth:`granlib.models.chain.Chain.pack`): ``n, d_c, rho, g, on`` and
+the six coefficients (:class:`granlib.params.ResistanceCoefficients`), then the masses, the
+lengths and the impact angles (rad) of the n links; under the distributed law, then
+:meth:`granlib.models.rft.RFTLaw.pack`.
 
 A chain with a free base (``kernels(n, base="free")``: O not pinned, Marghitu & Lee's free
 link) has the same functions on the generated ``free{n}_terms``

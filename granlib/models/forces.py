@@ -9,7 +9,9 @@ Every function here is plain arithmetic on its arguments, so the same function
 * runs on floats (the adaptive, event-driven integrators),
 * is compiled by numba inside the compiled right-hand sides and loops (``register_jitable``:
   a plain Python function when called from Python, inlined when called from numba code), and
-* builds the symbolic force law when called with sympy symbols (the notebooks display it).
+* builds the symbolic force law when called with sympy symbols (the notebooks display it,
+  the Explore chapter prints it as JavaScript), the vertical sign then a number: it chooses
+  the coefficients (:func:`vertical_coefficients`).
 
 Signs are passed in explicitly (``sgn``): the fixed-step methods pass ``sign(V)`` evaluated at
 every stage, the event-driven methods pass the sign frozen for the current smooth regime.

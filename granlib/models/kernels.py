@@ -1,8 +1,11 @@
-"""Compiled (numba) versions of the generated model functions and of the force law.
+"""Compiled (numba) versions of the two pendulums' generated functions, beside the force law.
 
-Nothing here is new physics: each name is :func:`granlib.solvers.compile_cache.jit` applied to a
-function of ``granlib.symbolic._generated`` (derived with sympy) or :mod:`granlib.models.forces`
-(Eq. 1-4), so that the right-hand sides and the fixed-step loops can call them in nopython mode.
+Nothing here is new physics: each ``single_*`` and ``double_*`` name is
+:func:`granlib.solvers.compile_cache.jit` applied to the function of that name in
+``granlib.symbolic._generated`` (derived with sympy), and the force law's names are those of
+:mod:`granlib.models.forces` (Eq. 1-4), which are ``register_jitable`` already, so that the
+single and double pendulum's right-hand sides and loops can call them in nopython mode.  The
+chain's generated terms are compiled in :mod:`granlib.models.dynamics`.
 """
 
 from __future__ import annotations

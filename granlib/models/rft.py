@@ -4,9 +4,11 @@ last link, a second resistance law beside the paper's point force.
 The law, its element kinematics and its calibration are derived in
 :mod:`granlib.symbolic.distributed` and generated into ``granlib/symbolic/_generated_rft.py``;
 this module adds what is not algebra: the folding of the angles, the Gauss-Legendre quadrature
-over the immersed length, and the record :class:`RFTLaw` that a model's run takes
-(``law=RFTLaw(...)`` in :func:`granlib.models.chain.simulate_chain`, and through it the single
-and double pendulum).
+over the immersed length (:func:`distributed_force`; :func:`held_distributed_force` with every
+element's direction of motion held, for a free base's steps), the calibration
+(:func:`calibrate`) and the record :class:`RFTLaw` that a chain's run takes
+(``law=RFTLaw(...)`` in :func:`granlib.models.chain.simulate_chain`: the fixed-step methods;
+the single and double pendulum run under it as chains of one and two links).
 
 **The reading of the angles, and the evidence for it.**  Li, Zhang & Goldman (2013) tabulate
 the generic stresses for attack angle :math:`\beta` and intrusion angle :math:`\gamma` in

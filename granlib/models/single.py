@@ -9,9 +9,11 @@ with :math:`(F_x, F_z)` the resistance of :func:`granlib.models.forces.resistanc
 The methods (``method=``):
 
 ``events`` (default)
-    Each smooth phase is integrated adaptively (scipy ``solve_ivp``, DOP853, rtol 1e-11) with
-    the signs of V_E frozen, and the end of the phase -- V_Ez = 0 -- is located by solve_ivp's
-    event machinery: the paper's ``EventLocator`` procedure without its discretisation error.
+    Each smooth phase is integrated adaptively (DOP853, rtol 1e-11: the compiled one of
+    :mod:`granlib.solvers.dopri`, :data:`COMPILED_SOLVER`, scipy's method step for step) with
+    the signs of V_E frozen, and the end of the phase -- V_Ez = 0 -- is located by the
+    solver's event location: the paper's ``EventLocator`` procedure without its
+    discretisation error.
 ``euler``
     The paper's own method: fixed-step explicit Euler in each phase, the event located by linear
     interpolation between the two steps that bracket it (Mathematica's
@@ -19,7 +21,9 @@ The methods (``method=``):
 
 Both follow the paper's two phases: plunging (``data1``: sgnV_h = -1, sgnV_v = +1) until
 V_Ez = 0 (the rod passes the vertical), then withdrawing (``data2``: sgnV_h = -1, sgnV_v = -1)
-until V_Ez = 0 again (q' = 0), whose time is the *stopping time*.
+until V_Ez = 0 again (q' = 0), whose time is the *stopping time*.  With ``until_rest``,
+``events`` follows the further swings (the general sign logic) until the static resistance
+holds the rod (``rest_time``), the tip leaves the bed or ``t_max`` comes.
 """
 
 from __future__ import annotations

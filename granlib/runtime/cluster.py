@@ -1,11 +1,12 @@
 """Cases on a Dask distributed cluster: the executor behind ``--scheduler ADDRESS``.
 
-A sweep (:mod:`granlib.studies.sweep`) or an uncertainty study (:mod:`granlib.studies.uncertainty`)
-normally runs its cases on local worker processes.  Given the address of a Dask scheduler
-(``tcp://host:8786``) it sends them to the cluster's workers instead:
+A sweep (:mod:`granlib.studies.sweep`) or an uncertainty study
+(:mod:`granlib.studies.uncertainty`) normally runs its cases on local worker processes.  Given
+the address of a Dask scheduler (``tcp://host:8786``) it sends them to the cluster's workers
+instead:
 
-* cases go in batches (about eight per worker, at most :data:`MAX_BATCH` cases each), so the
-  scheduler's overhead per task stays small next to the cases' own cost;
+* cases go in batches (about eight batches per worker, at most :data:`MAX_BATCH` cases each),
+  so the scheduler's overhead per task stays small next to the cases' own cost;
 * a batch's results are put back at their place: the rows come back in the order of the cases
   and the file written from them is the same, byte for byte, as a local run's;
 * a worker that dies takes no case with it: the scheduler gives its unfinished batches to the

@@ -13,5 +13,8 @@
   keyed alike in every process.
 
 No module here imports a model, a study or the book's helpers; the models (single, double,
-chain) plug their terms into these methods.
+chain) plug their terms into these methods.  The chain's fixed-step loop (Euler, Heun, RK4 on
+n links, either law, either base) is compiled on its generated terms and so lives with the
+models, in :mod:`granlib.models.fixed_step`, as do the double pendulum's fused Heun and RK4
+steps.
 """

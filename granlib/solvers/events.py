@@ -3,7 +3,9 @@ r"""The exact, event-driven method for a chain of n >= 2 links (the double pendu
 A model is described to this module by a :class:`RegimeModel`: its compiled *regime terms*
 (below), its right-hand side, its kinematics and, for the projection at a switch, its mass
 matrix and the Jacobian of E.  :mod:`granlib.models.double` (closed-form 2 x 2 terms) and
-:mod:`granlib.models.chain` (terms generated for any n) both run on this one engine.
+:mod:`granlib.models.chain` (terms generated for any n) both run on this one engine, under
+the paper's point force and with O pinned (the distributed law and the free base have the
+fixed-step methods only).
 
 The motion is split into smooth *regimes* ``(mode_x, mode_z)``, each mode in {+1, -1, 0}.
 A mode of +-1 says the component of V_E has that sign and the force component follows the
@@ -21,9 +23,12 @@ zero, which must lie within the static bounds.  With
     \end{aligned}
 
 the held components' force solves the 1 x 1 or 2 x 2 system :math:`(a_0 + W F)_h = 0`.  Each
-regime is integrated with scipy's DOP853 (rtol 1e-11) with the regime frozen; its end (a
-velocity component reaching zero, an equivalent force reaching a bound, the tip leaving the
-bed, a joint reaching the surface, the stopping criterion) is located by solve_ivp's events.
+regime is integrated with DOP853 (rtol 1e-11) with the regime frozen: the compiled one of
+:mod:`granlib.solvers.dopri` when the model hands in its compiled right-hand side and events
+(``RegimeModel.compiled``, as both models do), else scipy's ``solve_ivp``, the same method.
+Its end (a velocity component reaching zero, an equivalent force reaching a bound, the tip
+leaving the bed, a joint reaching the surface, the stopping criterion) is located by the
+solver's events.
 At a switch the new modes are the unique solution of a small box-constrained mixed linear
 complementarity problem (MLCP) on the components whose velocity is zero (:func:`mlcp`).
 

@@ -1,7 +1,8 @@
 r"""What every model's methods share: result records, status messages, steps and guards.
 
 * the result records (:class:`SimulationResult`, :class:`Phase`, :class:`PiecewiseSolution`)
-  and the words of each run status (:data:`STATUS_MESSAGES`);
+  and the words of each run status (:data:`STATUS_MESSAGES`; :data:`REST_MESSAGES` for a
+  run followed to rest);
 * the fixed-step steps, explicit Euler and classical RK4 (below);
 * the guards around the adaptive solvers, scipy's (:func:`guarded_solve_ivp`) and the compiled
   DOP853 (:func:`guarded_solve_compiled`): a budget of right-hand-side evaluations, a failure
@@ -9,10 +10,12 @@ r"""What every model's methods share: result records, status messages, steps and
 * the scans for a crossing that falls within one solver step (:func:`missed_crossing`,
   :func:`missed_crossing_compiled`) and the fixed-step runs' energy check.
 
-A fixed-step method is a *step function* built around a right-hand side ``f(t, y, p, s1, s2)``
-(``p`` the packed parameters, ``s1, s2`` two signs, the shape every granlib right-hand side
-has) plus a *loop driver* in the model module.  Step functions are compiled with numba and
-cached on disk, so the hot loops run at native speed from the second process on.
+A step function (:func:`make_euler_step`, :func:`make_rk4_step`) is built around a
+right-hand side ``f(t, y, p, s1, s2)`` (``p`` the packed parameters, ``s1, s2`` two signs, the
+shape of the pendulums' right-hand sides), compiled with numba and cached on disk; the loop
+that drives it is the model's.  The single pendulum's Euler runs on the first; the double
+pendulum's loop takes fused scalar steps (its RK4 tested bit for bit against the second), and
+the chain's loop has its own (:mod:`granlib.models.fixed_step`).
 
 Tableaux
 --------

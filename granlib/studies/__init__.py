@@ -8,7 +8,8 @@
   :mod:`granlib.studies.uncertainty`, :mod:`granlib.studies.thresholds` -- the energy audit
   per resistance term, one-at-a-time sensitivity, Sobol indices and Monte Carlo, critical
   speeds;
-* :mod:`granlib.studies.interpretations` -- the readings of the paper's omitted code;
+* :mod:`granlib.studies.interpretations` -- the readings of the paper's omitted code, and the
+  Runge-Kutta tableaux tried against its double-pendulum digits;
 * :mod:`granlib.studies.chain_study` -- the longer chains;
 * :mod:`granlib.studies.laws` -- the paper's pendulums under the point law and the distributed
   law (RFT), its calibrations and what the point force leaves out;
@@ -17,5 +18,6 @@
 * :mod:`granlib.studies.free_link` -- a free link dropped into the bed under both laws, over
   plausible ranges of the unknowns, beside the one experiment's nine measured stopping times.
 
-A study imports the models, the methods and :mod:`granlib.runtime`; never the book's helpers.
+A study imports the models, the methods, the symbolic layer, :mod:`granlib.runtime` and the
+foundation (:mod:`granlib.params`, :mod:`granlib.reference`); never the book's helpers.
 """

@@ -1,7 +1,20 @@
 """One simulation case from flat inputs (the command line's flag names) to a flat summary.
 
-The command line, the sweeps and their CSV files all go through :func:`run_case`, so a row of
-a sweep is exactly the ``--json`` output of the same command.
+The command line's ``single``, ``double`` and pinned ``chain`` runs, the sweeps and their CSV
+files and the uncertainty studies all go through :func:`run_case`, so a row of a sweep is
+exactly the ``--json`` output of the same command.  This module holds what they share:
+
+* the inputs, their defaults and their checks: :data:`INPUTS` and :data:`COEFFICIENTS` of the
+  two pendulums, :data:`CHAIN_INPUTS` and :data:`CHAIN_LISTS` of the chain, made whole by
+  :func:`resolve_chain`, and :data:`LAW_INPUTS` of the distributed law (:func:`resolve_law`;
+  a pendulum runs under it as a chain, :func:`pendulum_as_chain`); :func:`validate_case`;
+* the run and its summary (:func:`run_case`, :func:`case_summary`, :func:`summary_keys`) and
+  the version of the model code every summary is computed by (:func:`model_version`);
+* the cost of a case (:func:`estimate_seconds`, :func:`case_seconds`), and
+  :func:`compile_kernels`, one short run of every model and method (``make compiled``).
+
+A free base's chain (``chain --base free``) is run by the command line directly
+(:func:`granlib.models.chain.simulate_chain`), not through this module.
 """
 
 from __future__ import annotations

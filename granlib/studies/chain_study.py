@@ -17,8 +17,10 @@ paper's double pendulum with ``dq10 = dq20``), the rate chosen so that the tip m
 given speed: :math:`\dot q_i = -v / |OT|` (:func:`rigid_impact_rates`).
 
 A case is run by :func:`run_case` and summarised as a plain dict (what the chapter's tables
-and the tests read); :func:`run_cases` runs many on worker processes.  No physics is computed
-here: the runs are :func:`granlib.models.chain.simulate_chain`'s, the energies
+and the tests read); :func:`run_cases` runs many on worker processes; :func:`study_cases`
+lists the chapter's cases and :func:`check_combination` checks its parameters together, by
+the library's own checks.  No physics is computed here: the runs are
+:func:`granlib.models.chain.simulate_chain`'s, the energies
 :func:`granlib.studies.energy.audit_chain`'s.
 """
 

@@ -43,9 +43,13 @@ and how plunging differs from withdrawing -- not a calibration of either.
 slowest speed, beyond one grain diameter), the prefactor, both expressed in the paper's terms
 and in RFT's; the speed dependence at fixed depths (:math:`F = F_0 + cV^2`); the angle
 dependence of the static force and of :math:`c`; and the ratio of plunging to withdrawing.
-:func:`report` prints it.  A number quoted from the simulation should come from these
-functions run on the shipped ``notebooks/_data/dem_forces.csv``; :func:`made_by_current_script`
-checks that the file was written by the script as it is now.
+:func:`report` prints it.  :func:`compare_laws` sets the features on which the two laws'
+forms differ whatever their calibration (the depth exponents, the plunging over the
+withdrawing force, the tilted rods' force over the vertical one's) beside the grains' values
+and says which law lies nearer (:func:`closer_law`); :func:`depth_panels` is what the
+chapter's force-against-depth figure draws.  A number quoted from the simulation should come
+from these functions run on the shipped ``notebooks/_data/dem_forces.csv``;
+:func:`made_by_current_script` checks that the file was written by the script as it is now.
 """
 
 from __future__ import annotations

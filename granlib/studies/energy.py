@@ -5,11 +5,12 @@ force law (Eq. 1-4): static horizontal :math:`F_{sh} V_{Ex}`, static vertical
 :math:`F_{sv} V_{Ez}`, drag horizontal :math:`F_{dh} V_{Ex}`, drag vertical
 :math:`F_{dv} V_{Ez}`.  Their time integrals are the work each term has done; by the
 work-energy theorem their sum equals the change of mechanical energy, which the audit checks
-(:attr:`EnergyAudit.balance_error`).
+(:attr:`EnergyAudit.balance_error`).  The audits are of event-driven runs under the paper's
+point law: :func:`audit_single`, :func:`audit_double` and :func:`audit_chain` (n links).
 
-In a regime where a velocity component of E is held at zero (the double pendulum's sliding
-and sticking regimes) the held force component is the equivalent static force; it does no
-work, since the velocity it multiplies is zero.
+In a regime where a velocity component of E is held at zero (the sliding and sticking
+regimes of the double pendulum and the chain) the held force component is the equivalent
+static force; it does no work, since the velocity it multiplies is zero.
 """
 
 from __future__ import annotations

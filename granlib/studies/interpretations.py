@@ -1,12 +1,19 @@
-"""The evidence for granlib's reading of the paper's omitted single-pendulum code.
+"""The evidence for granlib's reading of what the paper leaves unsaid: the omitted
+single-pendulum code, and the Runge-Kutta method of its double-pendulum run.
 
 The paper's text lacks the listings of ``r_E``, ``V_E`` and the immersed volume ``U`` of the
 single pendulum.  granlib reads them as in the paper's double-pendulum listing: ``V_E`` is the
 velocity of the rod's material point at E (``omega x r_E``) and ``U = pi d_c^2/4 z_T/cos q``.
-This module re-solves the single pendulum exactly (the paper's two phases, events located by
-root finding) under each alternative reading, so the book can show which one reproduces the
-printed stopping times.  It is a check, not a hot path: the right-hand side is lambdified from
-the same sympy derivation and runs in plain Python.
+:func:`stopping_time_under` re-solves the single pendulum exactly (the paper's two phases,
+events located by root finding) under each alternative reading (:data:`READINGS`), so the book
+can show which one reproduces the printed stopping times.  It is a check, not a hot path: the
+velocity of E is lambdified from the same sympy derivation and the right-hand side runs in
+plain Python.
+
+The paper names RK4 for the double pendulum, but its printed digits are matched by Heun's
+method: :func:`double_stopping_time_with` runs the paper's double-pendulum case at a fixed step
+with each explicit Runge-Kutta tableau of :data:`TABLEAUX` (a compiled loop, Sign[] at every
+stage).
 """
 
 from __future__ import annotations

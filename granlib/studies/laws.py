@@ -11,7 +11,10 @@ runs the paper's two pendulums under each, for the chapter ``notebooks/laws.ipyn
 * :func:`static_forces` -- the static force on a rod pushed slowly into the bed, against
   depth, under each law;
 * :func:`moment_share` -- along a distributed-law run, the moment about E that the point-force
-  assumption leaves out, as a share of the generalized force.
+  assumption leaves out, as a share of the generalized force;
+* :func:`run_cases` -- many impacts on forked worker processes; :func:`history` and
+  :func:`impact_direction` -- the striking link's angle along a run, and the direction in
+  which its tip enters the bed, for the chapter's figures.
 
 The stopping criterion is each model's own: the paper's for the point law (the single
 pendulum's first turning point after the withdrawal begins, the double pendulum's rates both

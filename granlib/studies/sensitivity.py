@@ -1,10 +1,12 @@
 """Sensitivity of the stopping time to the resistance coefficients.
 
 The coefficients beta, eta_h, eta_v and lambda were fitted on other bodies and media (the
-paper's references), so how much the stopping time depends on each matters.  For each
-coefficient this module gives the stopping time at a relative change of -/+ ``spread`` (the
-bars of a tornado chart) and the local elasticity ``(c / t_stop) d t_stop / d c`` by a
-central difference of the exact (event-driven) solution.
+paper's references), so how much the stopping time depends on each matters.  For one case of
+the single pendulum, the double pendulum or the chain and each of the six coefficients
+(eta_v and lambda plunging and withdrawing), :func:`coefficient_sensitivity` gives the
+stopping time at a relative change of -/+ ``spread`` (the bars of a tornado chart) and the
+local elasticity ``(c / t_stop) d t_stop / d c`` by a central difference of the exact
+(event-driven) solution.
 
 A perturbed run may end without a stopping time (the tip leaves the bed, ``t_max`` comes
 first, the evaluation budget runs out): its time is then None and the reason is kept in

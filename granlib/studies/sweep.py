@@ -29,7 +29,9 @@ Processes.  The cases run on the spawned worker processes of
 its first instruction (the parent decides), dies with its parent and can be killed at once,
 even inside a compiled loop, which a thread in the same process cannot be.
 :func:`~granlib.runtime.workers.kill_workers` and :func:`remove_temp_files` are what the
-command line's signal handler calls.
+command line's signal handler calls.  Given ``scheduler`` (the address of a Dask scheduler,
+``--scheduler``), the cases run on that cluster's workers instead
+(:func:`granlib.runtime.cluster.run_on_cluster`), and the file is the same byte for byte.
 
 Files.  The file is written to a temporary file in the target's folder and renamed into place,
 so an interrupted sweep leaves no partial file.  A new file gets the permissions of the umask

@@ -4,8 +4,9 @@ The resistance coefficients beta, eta_h and the plunging and withdrawing eta_v, 
 measured on other bodies in other sands, so each is uncertain, and all of them at once.  This
 module gives each a distribution around its value (and, if asked, the bed density ``rho`` and
 the impact conditions), draws a quasi-random sample of all of them together and runs the exact
-(event-driven) solution at every point, for one or several impact cases with the same draws.
-From the stopping times:
+(event-driven) solution, or the method given, at every point, for one or several impact cases
+with the same draws (:func:`run_study`; the runs on worker processes or a Dask cluster, and
+written as sweep rows to a CSV file that a later study may resume).  From the stopping times:
 
 * the distribution of the stopping time (Monte Carlo propagation, on the sample's ``A`` and
   ``B`` matrices: ``2 n_base`` independent draws of every input);

@@ -1,10 +1,13 @@
-"""Generate ``granlib/symbolic/_generated.py`` (and ``_generated_chain.py``,
-``_generated_free.py``, ``_generated_rft.py``) from the symbolic derivation.
+"""Generate ``granlib/symbolic/_generated.py`` (the two pendulums), ``_generated_chain.py`` and
+``_generated_free.py`` (the pinned and the free-base chain, n = 1 ... :data:`MAX_LINKS`) and
+``_generated_rft.py`` (the distributed law) from the symbolic derivations.
 
-Run ``python -m granlib.symbolic.codegen`` after changing :mod:`granlib.symbolic.derivation`;
-a test checks that the committed module is exactly what this produces, so the numerics cannot
-drift from the derivation.  The generated functions use only :mod:`math` and plain arithmetic,
-so numba compiles them and they also run as ordinary Python.
+Run ``python -m granlib.symbolic.codegen`` (``make codegen``) after changing
+:mod:`granlib.symbolic.derivation` or :mod:`granlib.symbolic.distributed`; tests check that
+each committed module is exactly what this produces, so the numerics cannot drift from the
+derivations.  The generated functions use only :mod:`math` and plain arithmetic, so numba
+compiles them and they also run as ordinary Python (those of the chains and of the
+distributed law are marked ``register_jitable``, for compiled callers).
 """
 
 from __future__ import annotations

@@ -1,9 +1,13 @@
-r"""Symbolic derivation of both models (sympy), step by step as in the paper.
+r"""Symbolic derivation of the models (sympy), step by step as in the paper.
 
-Each function rebuilds one model from its position vectors and cross products and returns
-every intermediate quantity, so a notebook can display each step.  The numerical code is
-generated from these expressions by :mod:`granlib.symbolic.codegen` (into
-``granlib/symbolic/_generated.py``); nothing derived here is typed a second time.
+:func:`derive_single` and :func:`derive_double` rebuild the paper's two pendulums from their
+position vectors and cross products (Eq. 5 and 6-7); :func:`derive_chain` derives a chain of
+n links by Lagrange's equations, pinned at O (``base="pinned"``) or with a free base
+(``base="free"``: O moves).  Each returns every intermediate quantity, so a notebook can
+display each step.  The numerical code is generated from these expressions by
+:mod:`granlib.symbolic.codegen` (into ``granlib/symbolic/_generated.py``,
+``_generated_chain.py`` and ``_generated_free.py``); nothing derived here is typed a second
+time.
 
 Conventions (the paper's Fig. 1 and 2): x horizontal to the right, z vertical and positive
 *downward*, y normal to the plane of motion; link angles are measured from the z axis, so a

@@ -65,7 +65,9 @@ a point force at E plus a moment about E on the last link, which the point law l
 power :math:`Q\cdot\dot q = \int df\cdot v(\sigma)` is the sum of the elements' powers, so a
 quadrature of F and T dissipates exactly when every element does.
 
-Everything the numerics need is generated from here
+:func:`derive_distributed` also integrates the stresses on a vertical rod, plunged or moved
+sideways, against the paper's Eq. (1), (3) and (4): the formulas of the two calibration rules
+of :func:`granlib.models.rft.calibrate`.  Everything the numerics need is generated from here
 (:func:`granlib.symbolic.codegen.generate_rft`, ``granlib/symbolic/_generated_rft.py``); the
 quadrature and the folding are in :mod:`granlib.models.rft`.
 """
