@@ -9,8 +9,11 @@
 * :mod:`granlib.chapters.sketch`, :mod:`granlib.chapters.animation`,
   :mod:`granlib.chapters.explore` -- the mechanism's sketches, the animations, and the Explore
   chapter's grids and generated JavaScript;
-* :mod:`granlib.chapters.law_figures` -- the figures of the chapter on the two resistance
-  laws;
+* :mod:`granlib.chapters.tables` -- the chapters' tables, their rows built from a study's
+  results;
+* :mod:`granlib.chapters.law_figures`, :mod:`granlib.chapters.study_figures` -- the figures of
+  the chapter on the two resistance laws, and of the chapters on longer chains, uncertainty,
+  sweeps and rest;
 * :mod:`granlib.chapters.rerun` -- a chapter executed with new parameters and rendered as a
   page (``python -m granlib rerun``).
 

@@ -1,7 +1,9 @@
 """The figures of the chapter on the two resistance laws (``notebooks/laws.ipynb``).
 
-Each function takes the results of :mod:`granlib.studies.laws` and returns a matplotlib figure;
-the chapter glues it.  Colours and line styles name the laws the same way in every figure.
+Each ``*_figure`` function takes the results of :mod:`granlib.studies.laws` and returns a
+matplotlib figure; the chapter glues it.  :func:`force_panels` computes the static forces the
+first figure draws (and :func:`force_rows` lays them out for its data file).  Colours and line
+styles name the laws the same way in every figure.
 """
 
 from __future__ import annotations
@@ -10,9 +12,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import FixedLocator, FormatStrFormatter, NullFormatter
 
+from ..studies import laws
 from ..studies.laws import LAW_LABELS
 
-__all__ = ["LAW_STYLES", "FORCE_LABELS", "force_depth_figure", "rate_scan_figure", "zeta_figure",
+__all__ = ["LAW_STYLES", "FORCE_LABELS", "FORCE_PANELS", "force_panels", "force_rows",
+           "force_depth_figure", "rate_scan_figure", "zeta_figure",
            "history_figure", "moment_figure", "dem_depth_figure", "free_link_figure",
            "FREE_LINK_LAWS"]
 
@@ -43,6 +47,41 @@ def _legend(fig, ax, ncols):
 def _line(law):
     """The law's style without its marker (for a curve)."""
     return {k: v for k, v in LAW_STYLES[law].items() if k != "marker"}
+
+
+#: The static-force figure's panels: (title, the rod's angle from the vertical in degrees, the
+#: direction it is pushed, the component of the force drawn: 0 for x, 1 for z).
+FORCE_PANELS = (("vertical rod, pushed down", 0.0, "down", 1),
+                ("vertical rod, pushed sideways", 0.0, "sideways", 0),
+                ("rod at 45°, pushed down", 45.0, "down", 1))
+
+
+def force_panels(depths, nodes: int = 16, panels=FORCE_PANELS):
+    """The curves of :func:`force_depth_figure`: for each of ``panels``, its title and the
+    resisting force (N, positive) of the paper's law and of RFT's two calibrations
+    (:func:`granlib.studies.laws.static_forces`) at each of ``depths`` (m).
+
+    Returns
+    -------
+    list of (str, dict)
+        ``(title, {"point": array, "sideways": array, "plunge": array})`` per panel.
+    """
+    out = []
+    for title, q_deg, direction, component in panels:
+        curves = {}
+        for rule in ("sideways", "plunge"):
+            f = laws.static_forces(depths, q_deg, direction, law=rule, nodes=nodes)
+            curves.setdefault("point", -f["point"][component])
+            curves[rule] = -f["rft"][component]
+        out.append((title, curves))
+    return out
+
+
+def force_rows(depths, panels) -> list[list]:
+    """The rows of the static-force figure's data file: panel, depth (m), the point law's and
+    the two calibrations' forces (N), one row per panel and depth of :func:`force_panels`."""
+    return [[title, float(z), float(cv["point"][i]), float(cv["sideways"][i]),
+             float(cv["plunge"][i])] for title, cv in panels for i, z in enumerate(depths)]
 
 
 def force_depth_figure(depths, panels):

@@ -18,7 +18,8 @@ __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_
            "stops_by_speed", "RestCase", "rest_paragraph", "rest_line", "EnergyRun",
            "energy_with_speed", "links_paragraph", "LawStop", "law_speed_sentence",
            "law_against_point", "calibration_sentence", "moment_sentence", "FEATURE_NAMES",
-           "grain_verdict", "end_or_side", "free_link_sentence"]
+           "grain_verdict", "end_or_side", "free_link_sentence", "split_speed_line",
+           "kept_link_energy", "printed_value"]
 
 
 @dataclass(frozen=True)
@@ -233,7 +234,7 @@ def printed_digits(rows: Sequence[tuple[float, str, float | None, float | None]]
         return "None of these cases is one the paper printed, so there is nothing to compare with."
 
     def rounds_to(value, r):
-        return value is not None and float(f"{value:.{significant}g}") == float(r[1])
+        return value is not None and printed_value(value, significant) == float(r[1])
 
     by_method = [r for r in compared if rounds_to(r[2], r)]
     model = [r for r in compared if rounds_to(r[3], r)]
@@ -281,8 +282,14 @@ def run_outcome(status: int, stopping_time: float | None, message: str, t_end: f
             + (f": {stop_words}" if stop_words else ""))
 
 
+def printed_value(value: float, significant: int = 6) -> float:
+    """``value`` as the paper prints it: rounded to ``significant`` significant digits
+    (Mathematica's default of six), trailing zeros dropped, read back as a float."""
+    return float(f"{value:.{significant}g}")
+
+
 def _agrees(value: float, printed: float, significant: int) -> bool:
-    return float(f"{value:.{significant}g}") == printed
+    return printed_value(value, significant) == printed
 
 
 def methods_against_printed(printed: Sequence[float], times: dict, labels: dict,
@@ -802,3 +809,64 @@ def _link_words(spread) -> str:
         else:
             parts.append(f"{word} {scale * low:{fmt}} to {scale * high:{fmt}} {unit}")
     return ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def split_speed_line(n: int, speeds: Sequence[float], stops: Sequence[float],
+                     faster_sooner: bool | None, held_sooner: bool | None = None) -> str:
+    """How the stops of a chain with its striking link kept follow the tip speed, in a line.
+
+    Parameters
+    ----------
+    n : int
+        The number of links.
+    speeds : sequence of float
+        Every tip speed run (m/s).
+    stops : sequence of float
+        The speeds whose runs met the stopping criterion (m/s).
+    faster_sooner : bool or None
+        Whether the stopping time falls strictly as the speed grows over ``stops`` (read only
+        with two stops or more).
+    held_sooner : bool or None
+        Whether the time the tip is first held falls strictly as the speed grows; None: not
+        said (fewer than two runs with the tip held, or fewer than three links).
+
+    Returns
+    -------
+    str
+        A line of Markdown, ending with a full stop.
+    """
+    missing = [v for v in speeds if v not in stops]
+    text = f"**n = {n}**: "
+    if len(stops) >= 2:
+        text += ("faster stops sooner" if faster_sooner
+                 else "faster does not always stop sooner") + \
+            f" over the {len(stops)} speeds that stop"
+    elif stops:
+        text += f"only {stops[0]:g} m/s stops"
+    else:
+        text += "no speed meets the stopping criterion"
+    if missing and stops:
+        text += " (" + ", ".join(f"{v:g}" for v in missing) + " m/s do not stop before t_max)"
+    if held_sooner is not None:
+        text += "; the tip is first held " + ("sooner the faster the impact" if held_sooner
+                                              else "in no monotone order of the speed")
+    return text + "."
+
+
+def kept_link_energy(n_low: int, work_low: dict, n_high: int, work_high: dict) -> str:
+    """What the bed takes from the chain with its striking link kept, with fewest and most
+    links: the energy and the shares of the static vertical term and of the horizontal drag.
+
+    ``work_low`` and ``work_high`` map each resistance term (``"static_h"``, ``"static_v"``,
+    ``"drag_h"``, ``"drag_v"``) to its work on the chain (J, negative when it takes energy)
+    with ``n_low`` and ``n_high`` links.
+    """
+    def share(work, key):
+        return 100 * work[key] / sum(work.values())
+
+    lo, hi = work_low, work_high
+    return (f"With the striking link kept, the bed takes {-sum(lo.values()):.2f} J with "
+            f"{n_low} links and {-sum(hi.values()):.2f} J with {n_high}; the static vertical "
+            f"term's share goes from {share(lo, 'static_v'):.1f} % to "
+            f"{share(hi, 'static_v'):.1f} %, the horizontal drag's from "
+            f"{share(lo, 'drag_h'):.1f} % to {share(hi, 'drag_h'):.1f} %.")
