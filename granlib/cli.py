@@ -204,14 +204,18 @@ def _number_list(text):
                                          f"numbers, one per link, got {text!r}") from None
 
 
-_CHAIN_DESCRIPTION = (
-    "A chain of n = 1 ... 6 uniform links pinned at the pivot, its last link's tip striking the "
+_CHAIN_TEXT = (
+    "A chain of n = 1 ... 6 uniform links from the pivot O, its last link's tip striking the "
     "bed (granlib.models.chain.simulate_chain).  Lists hold one value per link, from the "
     "pivot; n is --n, or the length of the lists given, or 2.  " + CHAIN_DEFAULTS_TEXT + "  One "
-    "link takes the single pendulum's methods (events, euler) only.")
+    "link pinned at O under the point law takes the single pendulum's methods (events, euler) "
+    "only.")
+_CHAIN_DESCRIPTION = _CHAIN_TEXT + (
+    "  O is pinned, or free with --base free: then --v0 is O's velocity at impact, the methods "
+    "are euler, heun and rk4, and the run stops when the tip stops sinking (dz_T/dt = 0).")
 
 _CHAIN_SWEEP_DESCRIPTION = (
-    _CHAIN_DESCRIPTION + "  Axes: a scalar flag (--n, --beta, --t-max ...) takes a value, a "
+    _CHAIN_TEXT + "  O is pinned.  Axes: a scalar flag (--n, --beta, --t-max ...) takes a value, a "
     "comma list or START:STOP:N; a list flag takes one list (--q0 80,60,45) or several "
     "separated by ';' (--q0 '80,60,45;70,50,40'); --q0-I, --dq0-I, --m-I, --L-I (I = 1 ... "
     f"{CHAIN_MAX_LINKS}) sweep link I's entry alone (a value, a comma list or START:STOP:N) in "

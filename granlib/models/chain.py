@@ -129,7 +129,8 @@ _N = 0
 
 @dataclass(frozen=True)
 class Chain(_ChainRecord):
-    """A chain of n uniform links pinned at O, its last link's tip striking the bed.
+    """A chain of n uniform links from O, its last link's tip striking the bed (O pinned, or
+    free with ``simulate_chain(..., base="free")``: the record is the same).
 
     Parameters
     ----------
@@ -442,8 +443,9 @@ def simulate_chain(q0_deg=(75.0, 45.0), dq0=(-5.0, -5.0), chain: Chain | None = 
     t_max : float
         Time limit (s), in (0, 100].
     threshold : float
-        Stopping criterion for n >= 2: every ``|q_i'|`` below it (rad/s), in (0, 1]; unused
-        by a free base, whose criterion is dz_T/dt = 0.
+        Stopping criterion of a pinned chain of n >= 2 links, and of one link under the
+        distributed law: every ``|q_i'|`` below it (rad/s), in (0, 1]; unused by a free base,
+        whose criterion is dz_T/dt = 0.
     record_every : int, optional
         Fixed step: keep every k-th step in ``t``/``y`` (default: about 4000 points).
     until_rest : bool

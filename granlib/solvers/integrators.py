@@ -8,7 +8,8 @@ r"""What every model's methods share: result records, status messages, steps and
   DOP853 (:func:`guarded_solve_compiled`): a budget of right-hand-side evaluations, a failure
   as a status, never an exception;
 * the scans for a crossing that falls within one solver step (:func:`missed_crossing`,
-  :func:`missed_crossing_compiled`) and the fixed-step runs' energy check.
+  :func:`missed_crossing_compiled`, and :func:`scan_piece`, which picks the one of the solver
+  a piece was computed by) and the fixed-step runs' energy check.
 
 A step function (:func:`make_euler_step`, :func:`make_rk4_step`) is built around a
 right-hand side ``f(t, y, p, s1, s2)`` (``p`` the packed parameters, ``s1, s2`` two signs, the

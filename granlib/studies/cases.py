@@ -13,8 +13,9 @@ exactly the ``--json`` output of the same command.  This module holds what they 
 * the cost of a case (:func:`estimate_seconds`, :func:`case_seconds`), and
   :func:`compile_kernels`, one short run of every model and method (``make compiled``).
 
-A free base's chain (``chain --base free``) is run by the command line directly
-(:func:`granlib.models.chain.simulate_chain`), not through this module.
+A chain's base is an argument of :func:`validate_case` and :func:`run_case` (``base="free"``,
+``v0``: Marghitu & Lee's free link, ``chain --base free``), not an input: sweeps and
+uncertainty studies run pinned chains only.
 """
 
 from __future__ import annotations
