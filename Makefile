@@ -56,7 +56,8 @@ SYSTEM_DEPS := \
 	pdfinfo:poppler-utils \
 	pdfimages:poppler-utils \
 	pdftoppm:poppler-utils \
-	lmp:lammps
+	lmp:lammps \
+	npm:nodejs
 # Debian packages without a binary of their own that the PDF needs: the LaTeX packages of
 # Sphinx's and Jupyter Book's LaTeX (fncychap, tabulary, changepage, pgfplots, unicode-math ...)
 # and the fonts (FreeSerif/FreeSans/FreeMono, Latin Modern Math).
@@ -122,11 +123,20 @@ lab: $(STAMP)
 # Beside the build, on the other core, the models' code is compiled for this machine into
 # numba's cache (`make compiled`), so that the first answer after `make book` is quick.
 BOOK_JOBS ?= 2
-book: $(STAMP)
+# The Explore chapter's plotting library: plotly.js's cartesian bundle, pinned with its digest
+# in book/plotly/package-lock.json, from the npm registry with the machine's npm (nothing is
+# fetched at run time: Sphinx copies it into the book's _static).
+PLOTLY_JS := book/plotly/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js
+$(PLOTLY_JS): book/plotly/package.json book/plotly/package-lock.json
+	@command -v npm >/dev/null || { echo "make: npm is needed for the book's plotly.js (Debian: apt-get install nodejs npm)"; exit 1; }
+	cd book/plotly && npm ci --no-audit --no-fund --ignore-scripts --loglevel=error
+	@touch $@
+
+book: $(STAMP) $(PLOTLY_JS)
 	@$(MAKE) --no-print-directory -j2 --output-sync=target book-html compiled
 	@echo "The book is built: open $(CURDIR)/_build/html/index.html"
 
-book-html: $(STAMP)
+book-html: $(STAMP) $(PLOTLY_JS)
 	$(NB_ENV) $(PY) book/execute.py _build/.jupyter_cache --jobs $(BOOK_JOBS) $(if $(FRESH),--fresh)
 	@# viewcode keeps a source page whose module is older than the page, links and all: after
 	@# an API page changed, a kept page linked to anchors that no longer exist

@@ -126,10 +126,11 @@ sphinx:
       default_mode: light
     # the book's own style sheet (book/_static/granlib.css): long signatures wrap and wide
     # tables scroll in their own box, so no page scrolls sideways on a phone
-    # ... and the pinned plotly package's own bundle, copied into _static by Sphinx at build
-    # time (the Explore chapter loads it; no CDN)
+    # ... and plotly.js's cartesian bundle (npm, pinned in book/plotly/package-lock.json: `make
+    # book` installs it), copied into _static by Sphinx at build time (the Explore chapter
+    # loads it; no CDN)
     html_static_path: [book/_static,
-                       .venv/lib/python3.11/site-packages/plotly/package_data/plotly.min.js]
+                       book/plotly/node_modules/plotly.js-cartesian-dist-min/plotly-cartesian.min.js]
     # the primary sidebar: the theme's, then the indices (book/_templates/granlib-indices.html)
     templates_path: [book/_templates]
     html_sidebars:

@@ -35,7 +35,11 @@ from granlib.symbolic import _generated as gen
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "explore.ipynb"
-PLOTLY_JS = Path(__import__("plotly").__file__).parent / "package_data" / "plotly.min.js"
+#: The page's plotting library as `make book` installs it (npm, book/plotly/package-lock.json).
+PLOTLY_JS = (ROOT / "book" / "plotly" / "node_modules" / "plotly.js-cartesian-dist-min"
+             / explore.PLOTLY_SCRIPT)
+#: The pinned Python plotly package's full bundle: the release the cartesian one must match.
+PLOTLY_FULL = Path(__import__("plotly").__file__).parent / "package_data" / "plotly.min.js"
 
 #: Agreement required between a stopping time shown in the page and granlib's (s): the issue's.
 TIME_TOL = 1e-6
@@ -49,6 +53,31 @@ DEFAULTS = dict(single_q0_range=[10.0, 70.0], single_q0_count=7, single_rate_ran
 
 
 # -- the data -------------------------------------------------------------------------------
+
+def _release(header):
+    found = re.search(r"plotly\.js (?:\(cartesian - minified\) )?v(\d+\.\d+\.\d+)", header)
+    assert found, header
+    return found.group(1)
+
+
+def test_the_pages_plotly_is_the_pinned_release_with_the_traces_it_draws():
+    # the npm lock pins the cartesian bundle of the plotly.js release the Python package ships
+    lock = json.loads((ROOT / "book" / "plotly" / "package-lock.json").read_text())
+    pinned = lock["packages"]["node_modules/plotly.js-cartesian-dist-min"]
+    full = _release(PLOTLY_FULL.read_text()[:300])
+    assert pinned["version"] == full and pinned["integrity"].startswith("sha512-")
+    manifest = json.loads((ROOT / "book" / "plotly" / "package.json").read_text())
+    assert manifest["dependencies"] == {"plotly.js-cartesian-dist-min": full}
+    # every trace type the page's script asks for is one the cartesian bundle registers
+    script = (ROOT / "book" / "_static" / "explore.js").read_text()
+    traces = set(re.findall(r"type: \"(scatter|heatmap|bar|contour|histogram\w*)\"", script))
+    assert traces == {"scatter", "heatmap"}
+    if PLOTLY_JS.exists():  # (installed by make book)
+        bundle = PLOTLY_JS.read_text()
+        assert _release(bundle[:300]) == full
+        for trace in traces:
+            assert f'moduleType:"trace",name:"{trace}"' in bundle, trace
+
 
 def test_single_grid_is_granlib():
     grid = explore.single_grid([20.0, 60.0], [-4.0, -0.5], jobs=1)
@@ -807,9 +836,10 @@ def test_page_is_light_local_and_fits_a_phone(explore_page):
     from test_book import HTML
     total = sum(sizes.values())
     assert total <= PAGE_BUDGET, f"the chapter loads {total / 1e6:.2f} MB"
-    plotly = [u for u in sizes if u.endswith("/_static/plotly.min.js")]
+    plotly = [u for u in sizes if "plotly" in u]
+    assert plotly == [u for u in sizes if u.endswith(f"/_static/{explore.PLOTLY_SCRIPT}")]
     assert len(plotly) == 1, sorted(sizes)
-    assert (HTML / "_static" / "plotly.min.js").read_bytes() == PLOTLY_JS.read_bytes()
+    assert (HTML / "_static" / explore.PLOTLY_SCRIPT).read_bytes() == PLOTLY_JS.read_bytes()
     data_loads = page.evaluate(
         "() => document.querySelectorAll('#granlib-explore-data').length")
     assert data_loads == 1

@@ -17,8 +17,9 @@ The chapter runs in the static HTML, offline.  Everything it shows comes from he
   with their complementarity problem at each switch -- integrating each smooth piece with
   classical RK4 and locating its end by re-stepping);
 * :func:`page_html` is the notebook's HTML output: the controls, the data (one JSON block, read
-  once) and the scripts, all served from the book's own files (``_static/plotly.min.js`` is the
-  copy of the pinned plotly package's bundle that Sphinx puts in the build).
+  once) and the scripts, all served from the book's own files (``_static/``
+  :data:`PLOTLY_SCRIPT` is plotly.js's cartesian bundle, pinned in
+  ``book/plotly/package-lock.json``, which Sphinx copies into the build).
 
 Nothing here integrates anything itself; the numbers are granlib's.  For print (the PDF, where
 no script runs) and for a browser without JavaScript, :func:`map_figure` and :func:`case_figure`
@@ -55,7 +56,13 @@ __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantiz
            "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
            "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE", "SINGLE_Q0_RANGE",
            "SINGLE_RATE_RANGE", "MAX_SINGLE_ANGLES", "MAX_SINGLE_RATES", "MAX_DOUBLE_RATES",
-           "MAX_SAMPLES", "AXES", "check_parameters", "check_combination"]
+           "MAX_SAMPLES", "AXES", "check_parameters", "check_combination", "PLOTLY_SCRIPT"]
+
+#: The page's plotting library in the book's ``_static``: plotly.js's cartesian bundle (its
+#: scatter and heatmap are the only traces the page draws), the same plotly.js release as the
+#: pinned Python package's full bundle at a third of its size (npm's
+#: ``plotly.js-cartesian-dist-min``, pinned in ``book/plotly/package-lock.json``).
+PLOTLY_SCRIPT = "plotly-cartesian.min.js"
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
@@ -561,15 +568,15 @@ def page_html(data: dict, model_js: str, static: str = "../_static") -> str:
     Returns
     -------
     str
-        The style sheet link, the data as one JSON block, and the scripts: ``plotly.min.js``
-        and ``explore.js`` from ``static``, the generated model inline.  No URL names another
-        host.
+        The style sheet link, the data as one JSON block, and the scripts:
+        :data:`PLOTLY_SCRIPT` and ``explore.js`` from ``static``, the generated model inline.
+        No URL names another host.
     """
     text = _json_for_html(data)
     return (f'<link rel="stylesheet" href="{static}/explore.css">\n'
             f'<script type="application/json" id="granlib-explore-data">{text}</script>\n'
             f'<script>{model_js}</script>\n'
-            f'<script src="{static}/plotly.min.js"></script>\n'
+            f'<script src="{static}/{PLOTLY_SCRIPT}"></script>\n'
             f'<script src="{static}/explore.js"></script>\n')
 
 
