@@ -18,6 +18,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from derivations import assert_matches_mechanics, mechanics_chain, named_terms
 
 from granlib.symbolic import _generated as gen
 from granlib.symbolic import _generated_chain as chain_gen
@@ -33,18 +34,8 @@ RNG = np.random.default_rng(20261214)
 
 
 def terms(n, q, dq, m, L, q0, g=9.8):
-    """The generated outputs of ``chain{n}_terms`` as a dict of arrays."""
-    out = getattr(chain_gen, f"chain{n}_terms")(q, dq, m, L, q0, g)
-    k = 0
-    named = {}
-    for key, size in (("M", n * n), ("f", n), ("J", 2 * n), ("Jdot", 2), ("z_tip", 1),
-                      ("L_E", 1), ("V_E", 2), ("z_joints", n - 1), ("energy", 2)):
-        named[key] = np.array(out[k:k + size])
-        k += size
-    assert k == len(out)
-    named["M"] = named["M"].reshape(n, n)
-    named["J"] = named["J"].reshape(2, n)
-    return named
+    """The generated outputs of ``chain{n}_terms`` by name."""
+    return named_terms(getattr(chain_gen, f"chain{n}_terms")(q, dq, m, L, q0, g), n, n - 1)
 
 
 def random_chain(n):
@@ -104,66 +95,12 @@ def test_two_links_are_the_double_pendulum():
             *state, m[0], m[1], L[0], L[1], q0[0], q0[1], 9.8), rtol=1e-12)
 
 
-def _mechanics_chain(n):
-    """An independent derivation with sympy.physics.mechanics: returns lambdified
-    ``(M, f, J)`` of (q, dq, m, L, q0, g)."""
-    from sympy.physics import mechanics as me
-
-    q = me.dynamicsymbols(f"q1:{n + 1}")
-    dq = me.dynamicsymbols(f"q1:{n + 1}", 1)
-    m = sp.symbols(f"m1:{n + 1}", positive=True)
-    L = sp.symbols(f"L1:{n + 1}", positive=True)
-    q0 = sp.symbols(f"p1:{n + 1}", positive=True)
-    g, F_x, F_z = sp.symbols("g F_x F_z", real=True)
-    N = me.ReferenceFrame("N")  # x right, z down
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    bodies, loads = [], []
-    joint = O
-    for i in range(n):
-        frame = N.orientnew(f"B{i}", "Axis", [q[i], N.y])  # B.z is the link's axis
-        frame.set_ang_vel(N, dq[i] * N.y)
-        centre = joint.locatenew(f"C{i}", L[i] / 2 * frame.z)
-        centre.v2pt_theory(joint, N, frame)
-        inertia = me.inertia(frame, m[i] * L[i] ** 2 / 12, m[i] * L[i] ** 2 / 12, 0)
-        bodies.append(me.RigidBody(f"link{i}", centre, frame, m[i], (inertia, centre)))
-        loads.append((centre, m[i] * g * N.z))
-        if i == n - 1:
-            depth = sum(L[k] * sp.cos(q[k]) - L[k] * sp.cos(q0[k]) for k in range(n))
-            L_E = L[i] - depth / (2 * sp.cos(q[i]))
-            E = joint.locatenew("E", L_E * frame.z)
-            E.v2pt_theory(joint, N, frame)  # the material point of the link at E
-            loads.append((E, F_x * N.x + F_z * N.z))
-        end = joint.locatenew(f"J{i}", L[i] * frame.z)
-        end.v2pt_theory(joint, N, frame)
-        joint = end
-    lagrangian = me.Lagrangian(N, *bodies)
-    lm = me.LagrangesMethod(lagrangian, q, forcelist=loads, frame=N)
-    lm.form_lagranges_equations()
-    M = lm.mass_matrix
-    forcing = lm.forcing
-    f = forcing.subs({F_x: 0, F_z: 0})
-    J = forcing.jacobian([F_x, F_z]).T
-    qs = sp.symbols(f"Q1:{n + 1}")
-    dqs = sp.symbols(f"D1:{n + 1}")
-    plain = {**dict(zip(dq, dqs, strict=True)), **dict(zip(q, qs, strict=True))}
-    args = (qs, dqs, m, L, q0, g)
-    return tuple(sp.lambdify(args, e.subs(plain), "numpy") for e in (M, f, J))
-
-
 @pytest.mark.parametrize("n", [3, 4])
 def test_generated_chain_matches_an_independent_mechanics_derivation(n):
-    M_fn, f_fn, J_fn = _mechanics_chain(n)
+    derived = mechanics_chain(n)
     for _ in range(10):
         q, dq, m, L, q0 = random_chain(n)
-        c = terms(n, q, dq, m, L, q0)
-        M = np.array(M_fn(q, dq, m, L, q0, 9.8), dtype=float)
-        f = np.array(f_fn(q, dq, m, L, q0, 9.8), dtype=float).ravel()
-        J = np.array(J_fn(q, dq, m, L, q0, 9.8), dtype=float)
-        scale_M = np.abs(M).max()
-        assert np.abs(c["M"] - M).max() <= 1e-12 * scale_M
-        assert np.abs(c["f"] - f).max() <= 1e-12 * np.abs(f).max()
-        assert np.abs(c["J"] - J).max() <= 1e-12 * np.abs(J).max()
+        assert_matches_mechanics(terms(n, q, dq, m, L, q0), derived, q, dq, m, L, q0)
 
 
 @pytest.mark.parametrize("n", range(1, MAX_LINKS + 1))

@@ -23,6 +23,7 @@ import re
 
 import numpy as np
 import pytest
+from derivations import assert_matches_mechanics, mechanics_chain, named_terms
 
 from granlib.models import forces
 from granlib.models import rft as rft_mod
@@ -48,19 +49,10 @@ RFT = calibrate(LINK.d_c, LINK.rho)
 
 
 def terms(n, qs, dqs, m, L, q0, g=9.8):
-    """The outputs of ``free{n}_terms`` by name (N = n + 2 coordinates)."""
-    N = n + 2
+    """The outputs of ``free{n}_terms`` by name (n + 2 coordinates, n joint depths)."""
     out = free_terms(n)(np.asarray(qs, float), np.asarray(dqs, float), np.asarray(m, float),
                         np.asarray(L, float), np.asarray(q0, float), g)
-    named, k = {}, 0
-    for key, size in (("M", N * N), ("f", N), ("J", 2 * N), ("Jdot", 2), ("z_tip", 1),
-                      ("L_E", 1), ("V_E", 2), ("z_joints", n), ("energy", 2)):
-        named[key] = np.array(out[k:k + size], dtype=float)
-        k += size
-    assert k == len(out)
-    named["M"] = named["M"].reshape(N, N)
-    named["J"] = named["J"].reshape(2, N)
-    return named
+    return named_terms(out, n + 2, n)
 
 
 def pinned_terms(n, q, dq, m, L, q0, g=9.8):
@@ -471,70 +463,10 @@ def test_the_derivation_names_its_coordinates_and_refuses_an_unknown_base():
         derive_chain(1, base="floating")
 
 
-def _mechanics_free_chain(n):
-    """An independent derivation of the free-base chain with sympy.physics.mechanics
-    (LagrangesMethod, rigid bodies in rotating frames, O a point moving in the plane, the
-    force applied at the material point E): lambdified ``(M, f, J)`` of (qs, dqs, m, L, q0,
-    g), coordinates (x_O, z_O, q_1 ... q_n)."""
-    import sympy as sp
-    from sympy.physics import mechanics as me
-
-    xO, zO = me.dynamicsymbols("xO zO")
-    dxO, dzO = me.dynamicsymbols("xO zO", 1)
-    q = me.dynamicsymbols(f"q1:{n + 1}")
-    dq = me.dynamicsymbols(f"q1:{n + 1}", 1)
-    m = sp.symbols(f"m1:{n + 1}", positive=True)
-    L = sp.symbols(f"L1:{n + 1}", positive=True)
-    q0 = sp.symbols(f"p1:{n + 1}", positive=True)
-    g, F_x, F_z = sp.symbols("g F_x F_z", real=True)
-    N = me.ReferenceFrame("N")  # x right, z down
-    O0 = me.Point("O0")
-    O0.set_vel(N, 0)
-    O = O0.locatenew("O", xO * N.x + zO * N.z)
-    O.set_vel(N, dxO * N.x + dzO * N.z)
-    bodies, loads = [], []
-    joint = O
-    for i in range(n):
-        frame = N.orientnew(f"B{i}", "Axis", [q[i], N.y])  # B.z is the link's axis
-        frame.set_ang_vel(N, dq[i] * N.y)
-        centre = joint.locatenew(f"C{i}", L[i] / 2 * frame.z)
-        centre.v2pt_theory(joint, N, frame)
-        inertia = me.inertia(frame, m[i] * L[i] ** 2 / 12, m[i] * L[i] ** 2 / 12, 0)
-        bodies.append(me.RigidBody(f"link{i}", centre, frame, m[i], (inertia, centre)))
-        loads.append((centre, m[i] * g * N.z))
-        if i == n - 1:
-            depth = zO + sum(L[k] * sp.cos(q[k]) - L[k] * sp.cos(q0[k]) for k in range(n))
-            L_E = L[i] - depth / (2 * sp.cos(q[i]))
-            E = joint.locatenew("E", L_E * frame.z)
-            E.v2pt_theory(joint, N, frame)  # the material point of the link at E
-            loads.append((E, F_x * N.x + F_z * N.z))
-        end = joint.locatenew(f"J{i}", L[i] * frame.z)
-        end.v2pt_theory(joint, N, frame)
-        joint = end
-    coords = [xO, zO, *q]
-    rates = [dxO, dzO, *dq]
-    lm = me.LagrangesMethod(me.Lagrangian(N, *bodies), coords, forcelist=loads, frame=N)
-    lm.form_lagranges_equations()
-    M = lm.mass_matrix
-    forcing = lm.forcing
-    f = forcing.subs({F_x: 0, F_z: 0})
-    J = forcing.jacobian([F_x, F_z]).T
-    qs = sp.symbols(f"Q1:{n + 3}")
-    dqs = sp.symbols(f"D1:{n + 3}")
-    plain = {**dict(zip(rates, dqs, strict=True)), **dict(zip(coords, qs, strict=True))}
-    args = (qs, dqs, m, L, q0, g)
-    return tuple(sp.lambdify(args, e.subs(plain), "numpy") for e in (M, f, J))
-
-
 @pytest.mark.parametrize("n", [1, 2])
 def test_generated_free_chain_matches_an_independent_mechanics_derivation(n):
-    M_fn, f_fn, J_fn = _mechanics_free_chain(n)
+    # an independent derivation (sympy.physics.mechanics, O a point moving in the plane)
+    derived = mechanics_chain(n, base="free")
     for _ in range(10):
         qs, dqs, m, L, q0 = random_state(n)
-        c = terms(n, qs, dqs, m, L, q0)
-        M = np.array(M_fn(qs, dqs, m, L, q0, 9.8), dtype=float)
-        f = np.array(f_fn(qs, dqs, m, L, q0, 9.8), dtype=float).ravel()
-        J = np.array(J_fn(qs, dqs, m, L, q0, 9.8), dtype=float)
-        assert np.abs(c["M"] - M).max() <= 1e-12 * np.abs(M).max()
-        assert np.abs(c["f"] - f).max() <= 1e-12 * np.abs(f).max()
-        assert np.abs(c["J"] - J).max() <= 1e-12 * np.abs(J).max()
+        assert_matches_mechanics(terms(n, qs, dqs, m, L, q0), derived, qs, dqs, m, L, q0)
