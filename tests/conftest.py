@@ -1,24 +1,28 @@
-"""What the test files share: the hypothesis profile, and ``tests/`` on ``sys.path`` for the
-helper modules beside the tests (``procs``: processes as /proc shows them).
+"""What the test files share: the hypothesis profile (tests/hypothesis_profile.py), and
+``tests/`` on ``sys.path`` for the helper modules beside the tests (``procs``: processes as
+/proc shows them; ``runners``: commands interrupted, sweep files written and corrupted;
+``derivations``: the chain's independent mechanics derivation; ``hypothesis_profile``).
 
-The profile: examples derived from the test's name (the same ones in every run and on every
-machine), no deadline and no too-slow health check (one example is a simulation), and no
-shrinking (a failure is reported as generated: shrinking re-runs simulations for minutes).
-A test sets its own ``max_examples``.
+Fixtures: ``swept``, sweep files written once for the session (tests/runners.py).
 """
 
 import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, Phase, settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-settings.register_profile("granlib", deadline=None, derandomize=True,
-                          suppress_health_check=[HealthCheck.too_slow],
-                          phases=[Phase.explicit, Phase.generate], print_blob=False)
-settings.load_profile("granlib")
+import hypothesis_profile  # noqa: E402, F401  (loads the profile)
+
+
+@pytest.fixture(scope="session")
+def swept(tmp_path_factory):
+    """``swept(kind, axes, **options)``: the bytes of a sweep, written once for the session
+    (tests/runners.py, ``Swept``)."""
+    import runners
+
+    return runners.Swept(tmp_path_factory.mktemp("swept"))
 
 
 # -- parts of the suite (``--shard K/N``, tests/shards.py) and the record of their times ------

@@ -5,6 +5,7 @@ Imported by the tests as ``procs`` (``tests/`` is on ``sys.path`` through its co
 
 from __future__ import annotations
 
+import signal
 import time
 from pathlib import Path
 
@@ -48,6 +49,19 @@ def alive(pid) -> bool:
     except OSError:
         return False
     return state not in ("Z", "X")
+
+
+def exists(pid) -> bool:
+    """True if ``pid`` is in /proc at all (a zombie not yet reaped counts)."""
+    return Path(f"/proc/{pid}").exists()
+
+
+def ignored_signals(pid) -> set:
+    """Which of SIGINT and SIGTERM ``pid`` ignores (its SigIgn mask in /proc/PID/status)."""
+    line = next(ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
+                if ln.startswith("SigIgn:"))
+    mask = int(line.split()[1], 16)
+    return {s for s in (signal.SIGINT, signal.SIGTERM) if mask & (1 << (s - 1))}
 
 
 def wait_gone(pids, timeout) -> list:

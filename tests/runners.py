@@ -1,5 +1,7 @@
-"""What the tests of sweeps, resumes and signals share: a command line interrupted inside its
-final write, and a sweep file with one cell edited.
+"""What the tests of sweeps, resumes and signals share: ``python -m granlib`` started as a
+process, its workers waited for, its exit after a signal checked; a command line interrupted
+inside its final write; a sweep written once (the ``swept`` fixture of tests/conftest.py) and
+a sweep file with one cell edited.
 
 Imported by the tests as ``runners`` (``tests/`` is on ``sys.path`` through its conftest.py).
 """
@@ -11,6 +13,39 @@ import io
 import subprocess
 import sys
 import textwrap
+import time
+
+import procs
+
+
+def start(argv, cwd, **popen):
+    """``python -m granlib`` with ``argv`` started in ``cwd``, stdout and stderr piped (bytes
+    unless ``text=True`` is passed)."""
+    popen.setdefault("stdout", subprocess.PIPE)
+    popen.setdefault("stderr", subprocess.PIPE)
+    return subprocess.Popen([sys.executable, "-m", "granlib", *argv], cwd=cwd, **popen)
+
+
+def wait_for_workers(proc, count=1, timeout=30.0, poll=0.1):
+    """The worker processes of ``proc`` (:func:`procs.workers`) once there are ``count`` of
+    them, or those there are when ``timeout`` s have passed or ``proc`` has ended."""
+    end = time.monotonic() + timeout
+    workers = []
+    while time.monotonic() < end and len(workers) < count and proc.poll() is None:
+        time.sleep(poll)
+        workers = procs.workers(proc.pid)
+    return workers
+
+
+def assert_interrupted(proc, sig, err, took):
+    """``proc`` ended by ``sig`` as granlib ends: exit 128 + sig within 1 s of the signal
+    (``took``), nothing on stderr (``err``, bytes) but ``granlib:`` lines, the last
+    ``granlib: interrupted by ...``."""
+    assert proc.returncode == 128 + sig, err
+    assert took < 1.0, f"{took:.2f} s from the signal to the exit"
+    lines = err.decode().splitlines()
+    assert lines[-1].startswith("granlib: interrupted by"), err
+    assert not [ln for ln in lines if not ln.startswith("granlib:")], err
 
 
 def signal_during_final_write(cwd, argv, sig, timeout=60):
@@ -39,3 +74,23 @@ def corrupt_cell(text, column, value, row=1):
     buf = io.StringIO()
     csv.writer(buf, lineterminator="\n").writerows(rows)
     return buf.getvalue()
+
+
+class Swept:
+    """Sweep files written once: ``swept(kind, axes, **options)`` is the bytes of
+    ``run_sweep(kind, axes, path, jobs=1, **options)``, computed at the first call of the
+    session (under ``folder``) and kept (a sweep is deterministic: a fresh run gives the same
+    bytes).  The ``swept`` fixture of tests/conftest.py."""
+
+    def __init__(self, folder):
+        self.folder, self.files = folder, {}
+
+    def __call__(self, kind, axes, **options) -> bytes:
+        from granlib.studies import sweep
+
+        key = repr((kind, sorted(axes.items()), sorted(options.items())))
+        if key not in self.files:
+            out = self.folder / f"{len(self.files)}.csv"
+            sweep.run_sweep(kind, axes, out, jobs=1, **options)
+            self.files[key] = out.read_bytes()
+        return self.files[key]

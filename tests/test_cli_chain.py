@@ -21,7 +21,13 @@ from pathlib import Path
 
 import procs
 import pytest
-from runners import corrupt_cell, signal_during_final_write
+from runners import (
+    assert_interrupted,
+    corrupt_cell,
+    signal_during_final_write,
+    start,
+    wait_for_workers,
+)
 
 from granlib.cli import _chain_inputs, _join_negative_values, build_parser, main
 from granlib.params import ParameterError
@@ -481,19 +487,19 @@ def test_the_estimate_grows_with_n_and_the_steps():
 
 # -- resume -----------------------------------------------------------------------------------
 
-def test_resume_reuses_rows_whose_whole_key_matches_and_is_byte_identical(tmp_path):
-    out, fresh = tmp_path / "c.csv", tmp_path / "fresh.csv"
+def test_resume_reuses_rows_whose_whole_key_matches_and_is_byte_identical(tmp_path, swept):
+    out = tmp_path / "c.csv"
     sweep.run_sweep("chain", {"dq0_2": "-5,-4"}, out, jobs=1)
     axes = {"dq0_2": "-5,-4,-3"}
     counts = sweep.run_sweep("chain", axes, out, jobs=1, resume=True)
     assert counts == {"cases": 3, "computed": 1, "reused": 2, "invalid": 0,
                       "edited": 0, "legacy": False}
-    sweep.run_sweep("chain", axes, fresh, jobs=1)
-    assert out.read_bytes() == fresh.read_bytes()
+    fresh = swept("chain", axes)
+    assert out.read_bytes() == fresh
     # the key is the inputs made whole: the same case spelt another way is reused
     counts = sweep.run_sweep("chain", {"n": "2", "dq0": "-5,-5;-5,-4;-5,-3"}, out, jobs=1,
                              resume=True)
-    assert counts["reused"] == 3 and out.read_bytes() == fresh.read_bytes()
+    assert counts["reused"] == 3 and out.read_bytes() == fresh
     # ... but another until_rest, method or model version is not
     assert sweep.run_sweep("chain", axes, out, jobs=1, resume=True,
                            until_rest=True)["reused"] == 0
@@ -501,14 +507,12 @@ def test_resume_reuses_rows_whose_whole_key_matches_and_is_byte_identical(tmp_pa
     sweep.run_sweep("chain", axes, out, jobs=1)
     out.write_text(out.read_text().replace(model_version(), "0.0.1+000000000000"))
     assert sweep.run_sweep("chain", axes, out, jobs=1, resume=True)["reused"] == 0
-    assert out.read_bytes() == fresh.read_bytes()
+    assert out.read_bytes() == fresh
 
 
 @pytest.fixture(scope="module")
-def earlier(tmp_path_factory):
-    out = tmp_path_factory.mktemp("earlier") / "c.csv"
-    sweep.run_sweep("chain", {"q0": "75,45;80,60,45", "n": "2,3"}, out, jobs=1)
-    return out.read_text()
+def earlier(swept):
+    return swept("chain", {"q0": "75,45;80,60,45", "n": "2,3"}).decode()
 
 
 @pytest.mark.parametrize("column,value", [
@@ -543,14 +547,6 @@ def test_sweeps_of_other_models_are_refused_both_ways(tmp_path, earlier):
 
 # -- signals and an interrupted sweep, on real processes --------------------------------------
 
-def _check_signal_exit(proc, sig, err, took):
-    assert proc.returncode == 128 + sig, err
-    assert took < 1.0, f"{took:.2f} s from the signal to the exit"
-    lines = err.decode().splitlines()
-    assert lines[-1].startswith("granlib: interrupted by"), err
-    assert not [ln for ln in lines if not ln.startswith("granlib:")], err
-
-
 @pytest.mark.skipif(not LINUX, reason="reads /proc to find the worker processes")
 @pytest.mark.parametrize("argv,sig", [
     (["chain", "--method", "rk4", "--step", "2e-8", "--t-max", "1"], signal.SIGINT),
@@ -558,28 +554,21 @@ def _check_signal_exit(proc, sig, err, took):
       "-5,-4", "--csv", "out.csv", "--jobs", "1"], signal.SIGTERM),
 ])
 def test_a_signal_inside_the_compiled_loop_stops_at_once(tmp_path, argv, sig):
-    proc = subprocess.Popen([sys.executable, "-m", "granlib", *argv], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    end = time.monotonic() + 60
-    workers = []
-    while time.monotonic() < end and not workers:
-        time.sleep(0.2)
-        workers = procs.workers(proc.pid)
+    proc = start(argv, tmp_path)
+    workers = wait_for_workers(proc, timeout=60, poll=0.2)
     assert workers, "no worker process started"
     time.sleep(1.5)  # the worker imports, then enters the loop (2e7 steps: many seconds)
     assert proc.poll() is None, "the run ended before the signal"
     sent = time.monotonic()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=10)
-    _check_signal_exit(proc, sig, err, time.monotonic() - sent)
+    assert_interrupted(proc, sig, err, time.monotonic() - sent)
     assert os.listdir(tmp_path) == []
-    deadline = time.monotonic() + 2.0
-    while time.monotonic() < deadline and any(procs.alive(p) for p in workers):
-        time.sleep(0.05)
-    assert not any(procs.alive(p) for p in workers), "a worker outlived the command"
+    assert procs.wait_gone(workers, 2.0) == [], "a worker outlived the command"
 
 
-def test_a_sweep_interrupted_in_its_final_write_keeps_the_earlier_file_and_resumes(tmp_path):
+def test_a_sweep_interrupted_in_its_final_write_keeps_the_earlier_file_and_resumes(tmp_path,
+                                                                                    swept):
     """SIGINT raised from inside the final write (as the temporary file is synced) of a
     resumed sweep: the earlier file stays as it was, no temporary file is left, and the same
     command run again completes it, byte-identical to a fresh run."""
@@ -595,9 +584,7 @@ def test_a_sweep_interrupted_in_its_final_write_keeps_the_earlier_file_and_resum
     counts = sweep.run_sweep("chain", {"dq0_1": "-5,-4"}, out, jobs=1, resume=True)
     assert counts == {"cases": 2, "computed": 1, "reused": 1, "invalid": 0,
                       "edited": 0, "legacy": False}
-    fresh = tmp_path / "fresh.csv"
-    sweep.run_sweep("chain", {"dq0_1": "-5,-4"}, fresh, jobs=1)
-    assert out.read_bytes() == fresh.read_bytes()
+    assert out.read_bytes() == swept("chain", {"dq0_1": "-5,-4"})
 
 
 def test_the_distributed_law_from_the_command_line(capsys):

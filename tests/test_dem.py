@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import procs
 import pytest
 
 from granlib.studies import dem
@@ -137,14 +138,9 @@ def test_ctrl_c_kills_lammps_and_writes_nothing(tmp_path):
     deadline = time.monotonic() + 30
     try:
         while not running and time.monotonic() < deadline and proc.poll() is None:
-            for task in Path(f"/proc/{proc.pid}/task").glob("*/children"):
-                try:
-                    pids = {int(p) for p in task.read_text().split()}
-                    children |= pids
-                    running = running or any(
-                        b"in.lmp" in Path(f"/proc/{p}/cmdline").read_bytes() for p in pids)
-                except OSError:
-                    pass
+            pids = set(procs.children(proc.pid))
+            children |= pids
+            running = running or any(b"in.lmp" in procs.cmdline(p) for p in pids)
             time.sleep(0.05)
         assert running, "no LAMMPS run started"
         proc.send_signal(signal.SIGINT)
@@ -156,7 +152,7 @@ def test_ctrl_c_kills_lammps_and_writes_nothing(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err.splitlines()[-1]
     for pid in children:  # reaped by the script: gone, not even a zombie
-        assert not Path(f"/proc/{pid}").exists(), f"LAMMPS child {pid} outlived Ctrl-C"
+        assert not procs.exists(pid), f"LAMMPS child {pid} outlived Ctrl-C"
     assert list(tmp_path.iterdir()) == []
 
 

@@ -25,8 +25,9 @@ import numpy as np
 import pytest
 import scipy.integrate._ivp.common as ivp_common
 import scipy.integrate._ivp.rk as ivp_rk
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis_profile import FUNCTION_FIXTURE
 from scipy.integrate import solve_ivp
 
 from granlib.models import single
@@ -326,8 +327,7 @@ def test_single_pendulum_phase_events(index_order):
     assert_same_events(ref, got)
 
 
-@settings(max_examples=20, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(FUNCTION_FIXTURE, max_examples=20)  # index_order: one shim for every example
 @given(w=st.floats(0.3, 20.0), zeta=st.floats(0.0, 0.5), force=st.floats(0.0, 2.0),
        freq=st.floats(0.1, 5.0), q0=st.floats(-2.0, 2.0), v0=st.floats(-5.0, 5.0),
        tol=st.sampled_from(TOLERANCES), direction=st.sampled_from([-1.0, 0.0, 1.0]))

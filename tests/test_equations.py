@@ -31,7 +31,7 @@ def test_a_short_expression_is_one_display_of_one_line():
     assert equation_lines("f", x + y) == [f"f = {sp.latex(x + y)}"]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.lists(st.tuples(st.integers(-9, 9).filter(bool), st.integers(0, 4),
                           st.integers(0, 4), st.integers(0, 4)), min_size=1, max_size=12),
        st.integers(8, 60))

@@ -38,16 +38,10 @@ import signal  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import textwrap  # noqa: E402
-from pathlib import Path  # noqa: E402
+
+import procs  # noqa: E402
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-
-
-def _ignored_signals(pid):
-    line = next(ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
-                if ln.startswith("SigIgn:"))
-    mask = int(line.split()[1], 16)
-    return {s for s in (signal.SIGINT, signal.SIGTERM) if mask & (1 << (s - 1))}
 
 
 @linux
@@ -62,7 +56,7 @@ def test_a_worker_ignores_sigint_from_its_first_instruction():
         with WorkerPool(1) as pool:
             # at once: the new interpreter is still importing site, numpy, numba (a second or
             # more), long before the worker's own code could ignore the signal
-            assert _ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
+            assert procs.ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
     finally:
         signal.signal(signal.SIGINT, before)

@@ -12,21 +12,15 @@ import csv
 import io
 
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
+from hypothesis_profile import FUNCTION_FIXTURE
 from runners import corrupt_cell
 
 from granlib.cli import main
 from granlib.params import ParameterError
 from granlib.studies import sweep
 from granlib.studies.cases import model_version
-
-
-def fresh(tmp_path, name, kind, axes, **kw):
-    out = tmp_path / name
-    sweep.run_sweep(kind, axes, out, jobs=1, **kw)
-    return out.read_bytes()
-
 
 # -- the key ----------------------------------------------------------------------------------
 
@@ -48,8 +42,7 @@ def _run(settings_, out, resume=False):
                            until_rest=until_rest, jobs=1, resume=resume)
 
 
-@settings(max_examples=12, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(FUNCTION_FIXTURE, max_examples=12)  # tmp_path: each example writes its own files
 @given(first=SETTINGS, second=SETTINGS)
 def test_resume_reuses_exactly_the_rows_whose_whole_key_matches(tmp_path, first, second):
     out, ref = tmp_path / "resumed.csv", tmp_path / "fresh.csv"
@@ -65,7 +58,7 @@ def test_resume_reuses_exactly_the_rows_whose_whole_key_matches(tmp_path, first,
     assert counts["computed"] == len(second["rates"]) - common
 
 
-def test_rows_without_until_rest_are_not_reused_with_it_and_vice_versa(tmp_path):
+def test_rows_without_until_rest_are_not_reused_with_it_and_vice_versa(tmp_path, swept):
     out = tmp_path / "s.csv"
     sweep.run_sweep("single", {"dq0": "-3,-2"}, out, jobs=1)
     counts = sweep.run_sweep("single", {"dq0": "-3,-2"}, out, jobs=1, resume=True,
@@ -73,8 +66,7 @@ def test_rows_without_until_rest_are_not_reused_with_it_and_vice_versa(tmp_path)
     assert counts["reused"] == 0
     header = next(csv.reader(io.StringIO(out.read_text())))
     assert "rest_time" in header and "final_status" in header and "until_rest" in header
-    assert out.read_bytes() == fresh(tmp_path, "f.csv", "single", {"dq0": "-3,-2"},
-                                     until_rest=True)
+    assert out.read_bytes() == swept("single", {"dq0": "-3,-2"}, until_rest=True)
     counts = sweep.run_sweep("single", {"dq0": "-3,-2"}, out, jobs=1, resume=True)
     assert counts["reused"] == 0 and "rest_time" not in out.read_text()
 
@@ -89,22 +81,20 @@ def test_rows_of_another_model_version_are_recomputed(tmp_path):
     assert counts["reused"] == 0 and out.read_text() == text
 
 
-def test_a_double_until_rest_sweep_resumed_from_a_subset_is_byte_identical(tmp_path):
+def test_a_double_until_rest_sweep_resumed_from_a_subset_is_byte_identical(tmp_path, swept):
     out = tmp_path / "s.csv"
     axes = {"dq10": "-4,-2", "dq20": "-3"}
     sweep.run_sweep("double", {"dq10": "-2", "dq20": "-3"}, out, jobs=1, until_rest=True)
     counts = sweep.run_sweep("double", axes, out, jobs=1, until_rest=True, resume=True)
     assert counts["reused"] == 1
-    assert out.read_bytes() == fresh(tmp_path, "f.csv", "double", axes, until_rest=True)
+    assert out.read_bytes() == swept("double", axes, until_rest=True)
 
 
 # -- the strict reading of the earlier file ---------------------------------------------------
 
 @pytest.fixture(scope="module")
-def earlier(tmp_path_factory):
-    out = tmp_path_factory.mktemp("earlier") / "s.csv"
-    sweep.run_sweep("single", {"dq0": "-3,-2"}, out, jobs=1)
-    return out.read_text()
+def earlier(swept):
+    return swept("single", {"dq0": "-3,-2"}).decode()
 
 
 CORRUPTIONS = [
@@ -179,11 +169,9 @@ TINY = {"q0": "20,30", "dq0": "-3,-2"}
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    """A sweep written once for the module: 4 rows, until rest (every kind of column)."""
-    out = tmp_path_factory.mktemp("tiny") / "s.csv"
-    sweep.run_sweep("single", TINY, out, jobs=1, until_rest=True)
-    return out.read_bytes()
+def tiny(swept):
+    """A sweep written once: 4 rows, until rest (every kind of column)."""
+    return swept("single", TINY, until_rest=True)
 
 
 def _table(data: bytes):
@@ -239,8 +227,7 @@ def _edits(draw, table):
     return table
 
 
-@settings(max_examples=150, deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(FUNCTION_FIXTURE, max_examples=150)  # tmp_path: each example writes s.csv anew
 @given(data=st.data())
 def test_an_edited_swapped_or_duplicated_row_is_never_reused(tmp_path, tiny, data):
     original = _table(tiny)

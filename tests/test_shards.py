@@ -57,7 +57,7 @@ def test_the_parts_of_a_suite_are_disjoint_and_cover_it(tmp_path):
     # a small suite with this conftest: files of unequal lengths, one with no recorded time
     tests = tmp_path / "tests"
     tests.mkdir()
-    for name in ("conftest.py", "shards.py"):
+    for name in ("conftest.py", "shards.py", "hypothesis_profile.py"):
         shutil.copy(HERE / name, tests / name)
     sizes = {"test_a.py": 5, "test_b.py": 1, "test_c.py": 3, "test_d.py": 2, "test_e.py": 4}
     for name, count in sizes.items():

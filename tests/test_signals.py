@@ -20,7 +20,7 @@ import time
 
 import procs
 import pytest
-from runners import signal_during_final_write
+from runners import assert_interrupted, signal_during_final_write, start, wait_for_workers
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc to find the worker processes")
@@ -36,11 +36,6 @@ LONG = {
 }
 
 
-def _start(argv, cwd):
-    return subprocess.Popen([sys.executable, "-m", "granlib", *argv], cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
 # 12 signals at random moments: every command, both signals (seeded: a failure re-runs alike)
 _RNG = random.Random(20261214)
 TRIES = [(cmd, sig, round(_RNG.uniform(0.3, 2.5), 2))
@@ -49,31 +44,22 @@ TRIES = [(cmd, sig, round(_RNG.uniform(0.3, 2.5), 2))
 
 @pytest.mark.parametrize("command,sig,delay", TRIES)
 def test_a_signal_at_a_random_moment_stops_at_once(tmp_path, command, sig, delay):
-    proc = _start(LONG[command], tmp_path)
+    proc = start(LONG[command], tmp_path)
     time.sleep(delay)
     assert proc.poll() is None, "the run ended before the signal"
     workers = procs.children(proc.pid)
     sent = time.monotonic()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=10)
-    took = time.monotonic() - sent
-    assert proc.returncode == 128 + sig, err
-    assert took < 1.0, f"{took:.2f} s from the signal to the exit"
-    lines = err.decode().splitlines()
-    assert lines[-1].startswith("granlib: interrupted by"), err
+    assert_interrupted(proc, sig, err, time.monotonic() - sent)
     assert b"Traceback" not in err and b"Segmentation" not in err
-    assert not [ln for ln in lines if not ln.startswith("granlib:")], err
     assert os.listdir(tmp_path) == []                  # no CSV, no hidden temporary file
     assert procs.wait_gone(workers, 2.0) == []              # no worker left behind
 
 
 def test_workers_die_with_a_sigkilled_parent(tmp_path):
-    proc = _start(LONG["sweep2"], tmp_path)
-    end = time.monotonic() + 15
-    workers = []
-    while time.monotonic() < end and len(workers) < 2:
-        time.sleep(0.2)
-        workers = procs.workers(proc.pid)
+    proc = start(LONG["sweep2"], tmp_path)
+    workers = wait_for_workers(proc, 2, timeout=15, poll=0.2)
     assert len(workers) >= 2, "the sweep started no two workers"
     time.sleep(1.0)                                    # inside the compiled loops now
     proc.kill()
@@ -103,14 +89,9 @@ def test_sigterm_during_the_final_write_keeps_an_earlier_file(tmp_path):
 
 @pytest.mark.parametrize("command", ["single", "double"])
 def test_a_long_run_computes_on_a_worker(tmp_path, command):
-    proc = _start(LONG[command], tmp_path)
+    proc = start(LONG[command], tmp_path)
     try:
-        end = time.monotonic() + 30
-        workers = []
-        while time.monotonic() < end and not workers and proc.poll() is None:
-            time.sleep(0.1)
-            workers = procs.workers(proc.pid)
-        assert workers, "a long run started no worker process"
+        assert wait_for_workers(proc), "a long run started no worker process"
     finally:
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=10)
@@ -192,12 +173,8 @@ def test_a_signal_while_the_resource_tracker_starts_is_not_lost(tmp_path, sig):
 
 def test_a_signal_stops_a_run_of_the_distributed_law(tmp_path):
     # --law rft always computes on a worker (its step's cost is not in the run-time estimate)
-    proc = _start(["chain", "--law", "rft", "--step", "2e-8", "--t-max", "1"], tmp_path)
-    end = time.monotonic() + 30
-    workers = []
-    while time.monotonic() < end and not workers and proc.poll() is None:
-        time.sleep(0.1)
-        workers = procs.workers(proc.pid)
+    proc = start(["chain", "--law", "rft", "--step", "2e-8", "--t-max", "1"], tmp_path)
+    workers = wait_for_workers(proc)
     assert workers, "the distributed law's run started no worker process"
     time.sleep(0.5)
     sent = time.monotonic()

@@ -55,7 +55,7 @@ def test_same_inputs_give_byte_identical_files(tmp_path):
     assert a.read_bytes() == b.read_bytes()
 
 
-def test_resume_reuses_complete_rows(tmp_path):
+def test_resume_reuses_complete_rows(tmp_path, swept):
     out = tmp_path / "s.csv"
     sweep.run_sweep("single", {"dq0": "-2:-1:3"}, out, jobs=1)
     first = out.read_bytes()
@@ -66,9 +66,7 @@ def test_resume_reuses_complete_rows(tmp_path):
     # -2, -1.5, -1 were there
     assert counts == {"cases": 4, "computed": 1, "reused": 3, "invalid": 0,
                       "edited": 0, "legacy": False}
-    fresh = tmp_path / "fresh.csv"
-    sweep.run_sweep("single", {"dq0": "-2:-0.5:4"}, fresh, jobs=1)
-    assert out.read_bytes() == fresh.read_bytes()
+    assert out.read_bytes() == swept("single", {"dq0": "-2:-0.5:4"})
 
 
 def test_resume_rejects_a_corrupt_file(tmp_path):

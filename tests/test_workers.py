@@ -8,10 +8,10 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import procs
 import pytest
+from runners import wait_for_workers
 
 from granlib.params import ParameterError
 from granlib.runtime.workers import WorkerDied, WorkerPool, map_in_order
@@ -95,10 +95,7 @@ def test_an_interrupted_map_leaves_no_worker(tmp_path):
     """))
     proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, cwd=tmp_path)
-    end, workers = time.monotonic() + 30, []
-    while time.monotonic() < end and len(workers) < 2:
-        time.sleep(0.1)
-        workers = procs.workers(proc.pid)
+    workers = wait_for_workers(proc, 2)
     assert len(workers) == 2, "the workers did not start"
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=20)
