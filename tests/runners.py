@@ -48,6 +48,26 @@ def assert_interrupted(proc, sig, err, took):
     assert not [ln for ln in lines if not ln.startswith("granlib:")], err
 
 
+def assert_interrupted_without_file(proc, sig, err=None):
+    """``proc`` (finished) ended by ``sig`` with granlib's one line for a run that wrote
+    nothing: exit 128 + sig, stderr (``err``, else the captured ``proc.stderr``) the one line
+    ``granlib: interrupted by SIG...; no output file was written``."""
+    err = proc.stderr if err is None else err
+    err = err if isinstance(err, str) else err.decode()
+    assert proc.returncode == 128 + sig, err
+    assert err.splitlines() == [f"granlib: interrupted by {sig.name}; no output file was "
+                                f"written"], err
+
+
+def run_script(script, cwd, timeout=60, **placeholders):
+    """``python -c script`` in ``cwd``, each placeholder of ``script`` (a keyword's name)
+    replaced by its value; the finished ``subprocess.CompletedProcess`` (bytes captured)."""
+    for name, value in placeholders.items():
+        script = script.replace(name, value)
+    return subprocess.run([sys.executable, "-c", script], cwd=cwd, capture_output=True,
+                          timeout=timeout)
+
+
 def signal_during_final_write(cwd, argv, sig, timeout=60):
     """Run ``python -m granlib`` with ``argv`` in ``cwd``, the signal ``sig`` raised from
     inside its final write (as the temporary file is synced, before it replaces the earlier
@@ -64,6 +84,19 @@ def signal_during_final_write(cwd, argv, sig, timeout=60):
     """)
     return subprocess.run([sys.executable, "-c", script], cwd=cwd, capture_output=True,
                           timeout=timeout)
+
+
+def assert_refused_untouched(path, text, run, match):
+    """``text`` written to ``path``: ``run()`` raises the ParameterError ``match`` says and
+    leaves the file as it was."""
+    import pytest
+
+    from granlib.params import ParameterError
+
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=match):
+        run()
+    assert path.read_text() == text
 
 
 def corrupt_cell(text, column, value, row=1):

@@ -23,6 +23,7 @@ import procs
 import pytest
 from runners import (
     assert_interrupted,
+    assert_refused_untouched,
     corrupt_cell,
     signal_during_final_write,
     start,
@@ -524,25 +525,19 @@ def earlier(swept):
 ])
 def test_a_corrupt_chain_row_refuses_the_file_untouched(tmp_path, earlier, column, value):
     out = tmp_path / "c.csv"
-    bad = corrupt_cell(earlier, column, value)
-    out.write_text(bad)
-    with pytest.raises(ParameterError, match=f"not a granlib chain sweep file .*row 2.*"
-                                             f"{column}"):
-        sweep.run_sweep("chain", {"n": "2"}, out, jobs=1, resume=True)
-    assert out.read_text() == bad
+    assert_refused_untouched(out, corrupt_cell(earlier, column, value),
+                             lambda: sweep.run_sweep("chain", {"n": "2"}, out, jobs=1,
+                                                     resume=True),
+                             f"not a granlib chain sweep file .*row 2.*{column}")
 
 
 def test_sweeps_of_other_models_are_refused_both_ways(tmp_path, earlier):
     out = tmp_path / "c.csv"
-    out.write_text(earlier)
-    with pytest.raises(ParameterError, match="it is a sweep of the chain"):
-        sweep.run_sweep("double", {"dq10": "-3"}, out, jobs=1, resume=True)
-    assert out.read_text() == earlier
+    assert_refused_untouched(out, earlier, lambda: sweep.run_sweep(
+        "double", {"dq10": "-3"}, out, jobs=1, resume=True), "it is a sweep of the chain")
     double = ",".join(sweep.columns("double", "events", False)) + "\n"  # its header is enough
-    out.write_text(double)
-    with pytest.raises(ParameterError, match="it is a sweep of the double pendulum"):
-        sweep.run_sweep("chain", {"n": "2"}, out, jobs=1, resume=True)
-    assert out.read_text() == double
+    assert_refused_untouched(out, double, lambda: sweep.run_sweep(
+        "chain", {"n": "2"}, out, jobs=1, resume=True), "it is a sweep of the double pendulum")
 
 
 # -- signals and an interrupted sweep, on real processes --------------------------------------

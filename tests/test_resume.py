@@ -15,7 +15,7 @@ import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from hypothesis_profile import FUNCTION_FIXTURE
-from runners import corrupt_cell
+from runners import assert_refused_untouched, corrupt_cell
 
 from granlib.cli import main
 from granlib.params import ParameterError
@@ -111,12 +111,11 @@ CORRUPTIONS = [
 @pytest.mark.parametrize("column,value", CORRUPTIONS)
 def test_a_corrupt_cell_refuses_the_file_untouched(tmp_path, earlier, column, value):
     out = tmp_path / "s.csv"
-    bad = corrupt_cell(earlier, column, value)
-    out.write_text(bad)
-    with pytest.raises(ParameterError, match=f"not a granlib single-pendulum sweep file .*"
-                                             f"row 2.*{column}|{column}"):
-        sweep.run_sweep("single", {"dq0": "-3,-2,-1"}, out, jobs=1, resume=True)
-    assert out.read_text() == bad
+    assert_refused_untouched(out, corrupt_cell(earlier, column, value),
+                             lambda: sweep.run_sweep("single", {"dq0": "-3,-2,-1"}, out, jobs=1,
+                                                     resume=True),
+                             f"not a granlib single-pendulum sweep file .*row 2.*{column}|"
+                             f"{column}")
 
 
 FOREIGN = {
@@ -157,10 +156,8 @@ def test_a_non_utf8_file_is_refused_in_one_line(tmp_path, capsys):
 
 def test_a_sweep_of_the_other_model_is_refused(tmp_path, earlier):
     out = tmp_path / "s.csv"
-    out.write_text(earlier)
-    with pytest.raises(ParameterError, match="sweep of the single pendulum"):
-        sweep.run_sweep("double", {"dq10": "-3"}, out, jobs=1, resume=True)
-    assert out.read_text() == earlier
+    assert_refused_untouched(out, earlier, lambda: sweep.run_sweep(
+        "double", {"dq10": "-3"}, out, jobs=1, resume=True), "sweep of the single pendulum")
 
 
 # -- nothing edited is ever reused (issue 22 §1) ----------------------------------------------

@@ -13,14 +13,20 @@ from __future__ import annotations
 import os
 import random
 import signal
-import subprocess
 import sys
 import textwrap
 import time
 
 import procs
 import pytest
-from runners import assert_interrupted, signal_during_final_write, start, wait_for_workers
+from runners import (
+    assert_interrupted,
+    assert_interrupted_without_file,
+    run_script,
+    signal_during_final_write,
+    start,
+    wait_for_workers,
+)
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc to find the worker processes")
@@ -123,13 +129,8 @@ _IN_PROCESS = textwrap.dedent("""
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_inside_a_compiled_call_of_an_in_process_run(tmp_path, sig):
-    name = "INT" if sig == signal.SIGINT else "TERM"
-    proc = subprocess.run([sys.executable, "-c", _IN_PROCESS.replace("SIGNAME", name)],
-                          cwd=tmp_path, capture_output=True, timeout=120)
-    err = proc.stderr.decode()
-    assert proc.returncode == 128 + sig, err
-    assert err.splitlines() == [f"granlib: interrupted by SIG{name}; no output file was "
-                                f"written"]
+    proc = run_script(_IN_PROCESS, tmp_path, timeout=120, SIGNAME=sig.name[3:])
+    assert_interrupted_without_file(proc, sig)
     assert proc.stdout == b""                          # no result printed after the signal
     assert os.listdir(tmp_path) == []
 
@@ -163,12 +164,8 @@ _DURING_TRACKER_START = textwrap.dedent("""
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_while_the_resource_tracker_starts_is_not_lost(tmp_path, sig):
-    name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
-    proc = subprocess.run([sys.executable, "-c", _DURING_TRACKER_START.replace("SIGNAME", name)],
-                          cwd=tmp_path, capture_output=True, timeout=60)
-    err = proc.stderr.decode()
-    assert proc.returncode == 128 + sig, err
-    assert err.splitlines() == [f"granlib: interrupted by {name}; no output file was written"]
+    proc = run_script(_DURING_TRACKER_START, tmp_path, SIGNAME=sig.name)
+    assert_interrupted_without_file(proc, sig)
 
 
 def test_a_signal_stops_a_run_of_the_distributed_law(tmp_path):
@@ -180,8 +177,6 @@ def test_a_signal_stops_a_run_of_the_distributed_law(tmp_path):
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=10)
-    assert proc.returncode == 130, err
     assert time.monotonic() - sent < 1.0
-    assert err.decode().splitlines() == ["granlib: interrupted by SIGINT; no output file was "
-                                         "written"]
+    assert_interrupted_without_file(proc, signal.SIGINT, err)
     assert procs.wait_gone(workers, 2.0) == []
