@@ -68,6 +68,19 @@ def run_script(script, cwd, timeout=60, **placeholders):
                           timeout=timeout)
 
 
+def patched_granlib(cwd, prologue, argv, timeout=120):
+    """``python -m granlib`` with ``argv`` in ``cwd`` (its ``__main__``, exit path and all),
+    the code ``prologue`` (a patch) run first; the finished ``subprocess.CompletedProcess``,
+    its output as text."""
+    script = textwrap.dedent(prologue) + textwrap.dedent(f"""
+        import runpy, sys
+        sys.argv = ["granlib", *{argv!r}]
+        runpy.run_module("granlib", run_name="__main__", alter_sys=True)
+    """)
+    return subprocess.run([sys.executable, "-c", script], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)
+
+
 def signal_during_final_write(cwd, argv, sig, timeout=60):
     """Run ``python -m granlib`` with ``argv`` in ``cwd``, the signal ``sig`` raised from
     inside its final write (as the temporary file is synced, before it replaces the earlier

@@ -40,6 +40,7 @@ import sys  # noqa: E402
 import textwrap  # noqa: E402
 
 import procs  # noqa: E402
+from runners import assert_interrupted_without_file, patched_granlib  # noqa: E402
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
@@ -62,22 +63,11 @@ def test_a_worker_ignores_sigint_from_its_first_instruction():
         signal.signal(signal.SIGINT, before)
 
 
-def _program(tmp_path, prologue, argv):
-    """``python -m granlib ARGV`` in ``tmp_path``, ``prologue`` run first (a patch)."""
-    script = textwrap.dedent(prologue) + textwrap.dedent(f"""
-        import runpy, sys
-        sys.argv = ["granlib", *{argv!r}]
-        runpy.run_module("granlib", run_name="__main__", alter_sys=True)
-    """)
-    return subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
-
-
 def test_a_sigint_in_the_last_instant_still_gets_its_line(tmp_path):
     # the interpreter's shutdown reset SIGINT to the default action, so a Ctrl-C there killed
     # the process without a word (rc -2); the program now ends by os._exit with the handler
     # still in force: the signal comes at that very call
-    done = _program(tmp_path, """
+    done = patched_granlib(tmp_path, """
         import os, signal
         real = os._exit
         def late(code):
@@ -86,14 +76,12 @@ def test_a_sigint_in_the_last_instant_still_gets_its_line(tmp_path):
             real(code)
         os._exit = late
     """, ["single"])
-    assert done.returncode == 130, done.stderr
-    assert done.stderr.splitlines() == ["granlib: interrupted by SIGINT; no output file was "
-                                        "written"]
+    assert_interrupted_without_file(done, signal.SIGINT)
     assert "stopping time 0.430262 s" in done.stdout
 
 
 def test_a_signal_after_the_file_is_in_place_does_not_deny_it(tmp_path):
-    done = _program(tmp_path, """
+    done = patched_granlib(tmp_path, """
         import os, signal
         real = os.replace
         def replace(a, b):
