@@ -269,7 +269,7 @@ STATUS_RUNS = [
                  {0, 1, 2}, {"rest", "turning point"}, id="single-stop-rest-left-bed-t_max"),
     pytest.param("double_pendulum",
                  {"t_max": 0.5, "impact_velocities": [[-5.0, -5.0], [-8.0, -0.2], [-1.0, -1.0]],
-                  "method": "heun"},
+                  "method": "heun", "step": 1e-5},
                  {0, 1}, {"rest", "turning point"}, id="double-stop-rest-t_max"),
     # a 1.6 m second link on a 2.3 mm first one struck at 500 rad/s: the exact solution
     # chatters between regimes until its switch limit, the fixed steps blow up; the pair
@@ -286,7 +286,7 @@ STATUS_RUNS = [
                  {4}, set(), id="double-evaluation-budget"),
     # steep links: joint A reaches the surface before any stop, for every method
     pytest.param("double_pendulum",
-                 {"q10_deg": 80.0, "q20_deg": 70.0, "t_max": 0.5,
+                 {"q10_deg": 80.0, "q20_deg": 70.0, "t_max": 0.5, "step": 1e-5,
                   "impact_velocities": [[-1.5, 0.5]], "method": "events"},
                  {7}, set(), id="double-joint-in-bed"),
 ]

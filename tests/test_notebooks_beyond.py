@@ -131,7 +131,7 @@ RUNS = {
     # step changes an outcome; tiny and huge scale factors
     "laws-edges": ("laws", dict(single_scan=[-10.0, -0.1], double_scan=[-12.0, -1.0],
                                 zeta_factors=[0.01, 100.0], calibration_depth=1e-4, nodes=1,
-                                step=1e-4, jobs=1),
+                                step=1e-4, jobs=1, link_samples=4),
                    ["1.1 times smaller", "tip left the bed", "zero by construction",
                     "changes the outcome of a run", "Under the point law, the single pendulum",
                     "single -0.1 rad/s plunge: 0."]),
