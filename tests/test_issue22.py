@@ -38,16 +38,11 @@ import signal  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import textwrap  # noqa: E402
-from pathlib import Path  # noqa: E402
+
+import procs  # noqa: E402
+from runners import assert_interrupted_without_file, patched_granlib  # noqa: E402
 
 linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-
-
-def _ignored_signals(pid):
-    line = next(ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
-                if ln.startswith("SigIgn:"))
-    mask = int(line.split()[1], 16)
-    return {s for s in (signal.SIGINT, signal.SIGTERM) if mask & (1 << (s - 1))}
 
 
 @linux
@@ -62,28 +57,17 @@ def test_a_worker_ignores_sigint_from_its_first_instruction():
         with WorkerPool(1) as pool:
             # at once: the new interpreter is still importing site, numpy, numba (a second or
             # more), long before the worker's own code could ignore the signal
-            assert _ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
+            assert procs.ignored_signals(pool._workers[0][0].pid) == {signal.SIGINT}
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
     finally:
         signal.signal(signal.SIGINT, before)
-
-
-def _program(tmp_path, prologue, argv):
-    """``python -m granlib ARGV`` in ``tmp_path``, ``prologue`` run first (a patch)."""
-    script = textwrap.dedent(prologue) + textwrap.dedent(f"""
-        import runpy, sys
-        sys.argv = ["granlib", *{argv!r}]
-        runpy.run_module("granlib", run_name="__main__", alter_sys=True)
-    """)
-    return subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
 
 
 def test_a_sigint_in_the_last_instant_still_gets_its_line(tmp_path):
     # the interpreter's shutdown reset SIGINT to the default action, so a Ctrl-C there killed
     # the process without a word (rc -2); the program now ends by os._exit with the handler
     # still in force: the signal comes at that very call
-    done = _program(tmp_path, """
+    done = patched_granlib(tmp_path, """
         import os, signal
         real = os._exit
         def late(code):
@@ -92,14 +76,12 @@ def test_a_sigint_in_the_last_instant_still_gets_its_line(tmp_path):
             real(code)
         os._exit = late
     """, ["single"])
-    assert done.returncode == 130, done.stderr
-    assert done.stderr.splitlines() == ["granlib: interrupted by SIGINT; no output file was "
-                                        "written"]
+    assert_interrupted_without_file(done, signal.SIGINT)
     assert "stopping time 0.430262 s" in done.stdout
 
 
 def test_a_signal_after_the_file_is_in_place_does_not_deny_it(tmp_path):
-    done = _program(tmp_path, """
+    done = patched_granlib(tmp_path, """
         import os, signal
         real = os.replace
         def replace(a, b):

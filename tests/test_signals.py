@@ -13,14 +13,20 @@ from __future__ import annotations
 import os
 import random
 import signal
-import subprocess
 import sys
 import textwrap
 import time
 
 import procs
 import pytest
-from runners import signal_during_final_write
+from runners import (
+    assert_interrupted,
+    assert_interrupted_without_file,
+    run_script,
+    signal_during_final_write,
+    start,
+    wait_for_workers,
+)
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc to find the worker processes")
@@ -36,11 +42,6 @@ LONG = {
 }
 
 
-def _start(argv, cwd):
-    return subprocess.Popen([sys.executable, "-m", "granlib", *argv], cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-
-
 # 12 signals at random moments: every command, both signals (seeded: a failure re-runs alike)
 _RNG = random.Random(20261214)
 TRIES = [(cmd, sig, round(_RNG.uniform(0.3, 2.5), 2))
@@ -49,31 +50,22 @@ TRIES = [(cmd, sig, round(_RNG.uniform(0.3, 2.5), 2))
 
 @pytest.mark.parametrize("command,sig,delay", TRIES)
 def test_a_signal_at_a_random_moment_stops_at_once(tmp_path, command, sig, delay):
-    proc = _start(LONG[command], tmp_path)
+    proc = start(LONG[command], tmp_path)
     time.sleep(delay)
     assert proc.poll() is None, "the run ended before the signal"
     workers = procs.children(proc.pid)
     sent = time.monotonic()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=10)
-    took = time.monotonic() - sent
-    assert proc.returncode == 128 + sig, err
-    assert took < 1.0, f"{took:.2f} s from the signal to the exit"
-    lines = err.decode().splitlines()
-    assert lines[-1].startswith("granlib: interrupted by"), err
+    assert_interrupted(proc, sig, err, time.monotonic() - sent)
     assert b"Traceback" not in err and b"Segmentation" not in err
-    assert not [ln for ln in lines if not ln.startswith("granlib:")], err
     assert os.listdir(tmp_path) == []                  # no CSV, no hidden temporary file
     assert procs.wait_gone(workers, 2.0) == []              # no worker left behind
 
 
 def test_workers_die_with_a_sigkilled_parent(tmp_path):
-    proc = _start(LONG["sweep2"], tmp_path)
-    end = time.monotonic() + 15
-    workers = []
-    while time.monotonic() < end and len(workers) < 2:
-        time.sleep(0.2)
-        workers = procs.workers(proc.pid)
+    proc = start(LONG["sweep2"], tmp_path)
+    workers = wait_for_workers(proc, 2, timeout=15, poll=0.2)
     assert len(workers) >= 2, "the sweep started no two workers"
     time.sleep(1.0)                                    # inside the compiled loops now
     proc.kill()
@@ -103,14 +95,9 @@ def test_sigterm_during_the_final_write_keeps_an_earlier_file(tmp_path):
 
 @pytest.mark.parametrize("command", ["single", "double"])
 def test_a_long_run_computes_on_a_worker(tmp_path, command):
-    proc = _start(LONG[command], tmp_path)
+    proc = start(LONG[command], tmp_path)
     try:
-        end = time.monotonic() + 30
-        workers = []
-        while time.monotonic() < end and not workers and proc.poll() is None:
-            time.sleep(0.1)
-            workers = procs.workers(proc.pid)
-        assert workers, "a long run started no worker process"
+        assert wait_for_workers(proc), "a long run started no worker process"
     finally:
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=10)
@@ -142,13 +129,8 @@ _IN_PROCESS = textwrap.dedent("""
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_inside_a_compiled_call_of_an_in_process_run(tmp_path, sig):
-    name = "INT" if sig == signal.SIGINT else "TERM"
-    proc = subprocess.run([sys.executable, "-c", _IN_PROCESS.replace("SIGNAME", name)],
-                          cwd=tmp_path, capture_output=True, timeout=120)
-    err = proc.stderr.decode()
-    assert proc.returncode == 128 + sig, err
-    assert err.splitlines() == [f"granlib: interrupted by SIG{name}; no output file was "
-                                f"written"]
+    proc = run_script(_IN_PROCESS, tmp_path, timeout=120, SIGNAME=sig.name[3:])
+    assert_interrupted_without_file(proc, sig)
     assert proc.stdout == b""                          # no result printed after the signal
     assert os.listdir(tmp_path) == []
 
@@ -182,29 +164,19 @@ _DURING_TRACKER_START = textwrap.dedent("""
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_while_the_resource_tracker_starts_is_not_lost(tmp_path, sig):
-    name = "SIGINT" if sig == signal.SIGINT else "SIGTERM"
-    proc = subprocess.run([sys.executable, "-c", _DURING_TRACKER_START.replace("SIGNAME", name)],
-                          cwd=tmp_path, capture_output=True, timeout=60)
-    err = proc.stderr.decode()
-    assert proc.returncode == 128 + sig, err
-    assert err.splitlines() == [f"granlib: interrupted by {name}; no output file was written"]
+    proc = run_script(_DURING_TRACKER_START, tmp_path, SIGNAME=sig.name)
+    assert_interrupted_without_file(proc, sig)
 
 
 def test_a_signal_stops_a_run_of_the_distributed_law(tmp_path):
     # --law rft always computes on a worker (its step's cost is not in the run-time estimate)
-    proc = _start(["chain", "--law", "rft", "--step", "2e-8", "--t-max", "1"], tmp_path)
-    end = time.monotonic() + 30
-    workers = []
-    while time.monotonic() < end and not workers and proc.poll() is None:
-        time.sleep(0.1)
-        workers = procs.workers(proc.pid)
+    proc = start(["chain", "--law", "rft", "--step", "2e-8", "--t-max", "1"], tmp_path)
+    workers = wait_for_workers(proc)
     assert workers, "the distributed law's run started no worker process"
     time.sleep(0.5)
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=10)
-    assert proc.returncode == 130, err
     assert time.monotonic() - sent < 1.0
-    assert err.decode().splitlines() == ["granlib: interrupted by SIGINT; no output file was "
-                                         "written"]
+    assert_interrupted_without_file(proc, signal.SIGINT, err)
     assert procs.wait_gone(workers, 2.0) == []
