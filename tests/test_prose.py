@@ -533,3 +533,208 @@ def test_free_link_sentence_says_what_the_samples_say(s):
     else:
         assert f"None puts all nine stopping times within {tol}" in text
     assert "nan" not in text
+
+
+# -- the second round: the sweeps, uncertainty, laws and convergence chapters' sentences -----
+
+from granlib.chapters.prose import (  # noqa: E402
+    LEFT_BED,
+    angle_clauses,
+    direction_sentence,
+    euler_digits_line,
+    grid_outcome_line,
+    indices_note,
+    interactions_sentence,
+    paper_step_lines,
+    printed_value,
+    refinement_sentence,
+    rejected_line,
+    sooner_verdict,
+)
+
+_OUTCOMES = ["stopped (rest)", "stopped (turning point)", LEFT_BED, "no stop by t_max",
+             "unstable"]
+
+
+@given(st.integers(0, 20), st.lists(rates, max_size=6, unique=True),
+       st.lists(st.sampled_from(["rest", "turning point"]), unique=True),
+       st.one_of(st.none(), st.floats(0.01, 60.0)),
+       st.dictionaries(st.sampled_from(_OUTCOMES), st.integers(1, 50)))
+def test_angle_clauses_state_each_count_it_is_given(plunging, crossed, kinds, exit_, outcomes):
+    clauses = angle_clauses(plunging, crossed, sorted(kinds), exit_, outcomes)
+    text = "; ".join(clauses)
+    held = [c for c in clauses if "held while still plunging" in c]
+    assert (held == [f"{plunging} of the stops are at rest before the rod reaches the vertical "
+                     "(held while still plunging)"]) == bool(plunging)
+    past = [c for c in clauses if "past the vertical" in c]
+    if plunging and crossed:
+        assert past == [f"{len(crossed)} impacts, from {-max(crossed):.2f} rad/s up, carry the "
+                        "rod past the vertical before it is held"]
+    else:
+        assert not past
+    assert ("where the bed can hold it" in text) == ("rest" in kinds)
+    assert ("at a turning point" in text) == ("turning point" in kinds)
+    if exit_ is None:
+        assert "bisection" not in text
+    else:
+        assert f"leaves the bed at {exit_:.3f} rad/s" in text
+    for k, n in outcomes.items():
+        listed = f"{n} runs: {k}" in text
+        assert listed == (not k.startswith("stopped") and k != LEFT_BED)
+
+
+@given(st.dictionaries(st.sampled_from(_OUTCOMES), st.integers(1, 500)), st.integers(0, 40))
+def test_grid_outcome_line_counts_every_outcome(outcomes, rejected):
+    text = grid_outcome_line(outcomes, rejected, "q0: out of range")
+    assert text.startswith("Outcomes over the map: ") and text.endswith(".")
+    for k, n in outcomes.items():
+        assert f"{n} cases: {k}" in text
+    listed = [k for k in sorted(outcomes) if f": {k}" in text]
+    assert listed == sorted(outcomes)
+    assert ("rejected before running" in text) == (rejected > 0)
+    if rejected:
+        assert f"{rejected} combinations rejected before running (e.g. q0: out of range)" in text
+    assert rejected_line(rejected, "x").startswith(f"{rejected} combinations were rejected")
+
+
+_MESSAGES = st.dictionaries(st.sampled_from(["tip left the bed", "no stop by t_max"]),
+                            st.integers(1, 9), min_size=1)
+
+
+@given(st.sampled_from(["single", "double"]), st.one_of(st.none(), st.just("-3 rad/s")),
+       st.lists(st.tuples(st.sampled_from(["-5 rad/s", "-1 rad/s"]), _MESSAGES), max_size=2),
+       st.integers(8, 4096))
+def test_indices_note_names_every_impact_passed_over(kind, chosen, undefined, runs):
+    text = indices_note(kind, chosen, undefined, runs)
+    if chosen is None:
+        assert text.startswith(f"The {kind} pendulum has no Sobol indices")
+        return
+    if not undefined:
+        assert text == ""
+        return
+    assert text.startswith(f"The {kind} pendulum's indices are those of the {chosen} impact")
+    assert text.count(f"some of its {runs} runs") == len(undefined)
+    for impact, messages in undefined:
+        assert f"at {impact} some" in text
+        for m, k in messages.items():
+            assert f"{m}: {k} run{'s' if k > 1 else ''}" in text
+
+
+@given(st.dictionaries(st.sampled_from(["single", "double"]),
+                       st.tuples(st.sampled_from(["β", "η_h"]), st.floats(-0.5, 1.0),
+                                 st.floats(0.0, 1.0))))
+def test_interactions_sentence_resolves_only_what_exceeds_the_intervals(gaps):
+    text = interactions_sentence(gaps)
+    clauses = text.removeprefix("Interactions: ").removesuffix(".").split("; for the ")
+    assert len([c for c in clauses if c]) == len(gaps)
+    for kind, (name, gap, width) in gaps.items():
+        clause = next(c for c in clauses if f"{kind} pendulum" in c)
+        assert f"is {gap:.2f} ({name})" in clause and f"({width:.2f})" in clause
+        assert ("larger than" in clause) == (gap > width)
+        assert ("cannot see" in clause) == (gap > width)
+
+
+@given(st.one_of(st.floats(0.0, 1.0), st.just(1.0), st.just(2.0)), st.floats(0.01, 0.9),
+       st.lists(st.tuples(st.sampled_from(["single", "double"]),
+                          st.sampled_from(["-3 rad/s", "-5 rad/s"]), st.floats(0.001, 1.0)),
+                max_size=3))
+def test_sooner_verdict_follows_the_lowest_probability(p, rel, passing):
+    text = sooner_verdict(p, "single -3 rad/s against -1.5 rad/s", rel, passing)
+    if p > 1.0:
+        assert text.startswith("No model has two impacts")
+    elif p == 1.0:
+        assert text.startswith("In every draw") and "conclusion holds" in text
+        assert f"±{100 * rel:.0f} %" in text
+    else:
+        assert text.startswith(f"In {100 * (1 - p):.1f} % of the draws")
+        assert "stops later" in text and "does not hold" in text
+    for k, impact, f in passing:
+        assert f"at the {k} pendulum's {impact} impact the tip passes through the bed in " \
+               f"{100 * f:.0f} % of the draws" in text
+    assert ("may not stop in the bed" in text) == bool(passing)
+
+
+@given(st.lists(st.floats(0.0, 0.1), max_size=6), st.booleans())
+def test_refinement_sentence_gives_the_largest_move_and_the_outcomes(moved, same):
+    text = refinement_sentence(moved, same)
+    if moved:
+        assert f"by at most {max(moved):.1e} s" in text
+    else:
+        assert text.startswith("No distributed-law run above stops")
+    assert text.endswith("changes no run's outcome.") == same
+    assert ("changes the outcome of a run" in text) == (not same)
+
+
+@given(st.floats(0.0, 90.0), st.floats(0.0, 90.0))
+def test_direction_sentence_gives_both_angles(single, double):
+    text = direction_sentence(single, double)
+    assert f"moving {single:.0f}° below" in text and f"double pendulum's {double:.0f}°" in text
+
+
+@given(st.floats(0.3, 0.8), st.floats(-5e-5, 5e-5).filter(lambda e: e != 0.0))
+def test_euler_digits_line_says_late_or_early_and_whose_digits(exact, error):
+    printed = f"{printed_value(exact + error):.6g}"
+    text = euler_digits_line(-3.0, printed, exact, error=error)
+    assert text.startswith("* -3 rad/s: Euler is")
+    assert f"{abs(error):.1e} s " + ("late" if error > 0 else "early") in text
+    mine = printed_value(exact) == float(printed)
+    assert text.endswith("digits are the model's.") == mine
+    assert f"rounds to {exact:.6g} against the printed {printed}" in text
+    assert text.endswith("Euler's, not the model's.") == (not mine)
+    assert "no exact stopping time (ended)" in euler_digits_line(-3.0, printed, None, "ended")
+    assert "not among" in euler_digits_line(-3.0, printed, exact, step_listed=False)
+    assert "no stopping time (x)" in euler_digits_line(-3.0, printed, exact, run_message="x")
+
+
+@given(st.lists(st.floats(-1e-4, 1e-4), max_size=3),
+       st.dictionaries(st.sampled_from(["heun", "rk4"]),
+                       st.tuples(st.lists(st.floats(-1e-5, 1e-5), max_size=3),
+                                 st.integers(0, 3))))
+def test_paper_step_lines_say_what_the_errors_say(single, double):
+    text = paper_step_lines(single, {m: (e, a, 3) for m, (e, a) in double.items()})
+    lines = text.splitlines()
+    with_errors = {m: (e, a) for m, (e, a) in double.items() if e}
+    assert len(lines) == bool(single) + len(with_errors) + 1
+    if single:
+        assert lines[0].startswith("* **Single pendulum")
+        assert f"by up to {max(abs(e) for e in single):.1e} s" in lines[0]
+    for m, (errs, agree) in with_errors.items():
+        line = next(x for x in lines if f"Double pendulum, {m} at" in x)
+        assert f"matches {agree} of the paper's 3 printed values" in line
+        if min(errs) > 0:
+            assert f"{min(errs):.1e} to {max(errs):.1e} s later" in line
+        else:
+            assert f"ranges from {min(errs):+.1e} to {max(errs):+.1e} s" in line
+    assert lines[-1].startswith("* With these parameters") == (not single and not with_errors)
+
+
+from granlib.chapters.prose import audit_line, no_sensitivity_line, withdraw_sentence  # noqa: E402
+
+
+@given(st.dictionaries(st.sampled_from(["single", "double"]), st.text("abc ", min_size=1)))
+def test_no_sensitivity_line_names_each_failed_model(failed):
+    cases = {"single": {"dq0": -3.0}, "double": {"dq10": -5.0}}
+    text = no_sensitivity_line(failed, cases)
+    assert (text == "") == (not failed)
+    for name, msg in failed.items():
+        assert f"{name} pendulum {cases[name]}: {msg}" in text
+
+
+@given(st.floats(0.01, 0.5), st.floats(0.0, 0.05), st.floats(0.1, 1.0), st.floats(0.0, 0.1),
+       st.floats(0.0, 1e-4))
+def test_withdraw_sentence_gives_the_move_its_share_and_the_gap(spread, move, t0, swing, gap):
+    text = withdraw_sentence(spread, "λ", move, t0, swing, gap)
+    assert f"A {spread:.0%} change" in text and "(λ)" in text
+    assert f"by up to {1e3 * move:.1f} ms ({100 * move / t0:.1f} % of {t0:.4f} s)" in text
+    assert f"spans {1e3 * swing:.1f} ms" in text and f"at most {1e6 * gap:.0f} µs" in text
+
+
+@given(st.lists(st.tuples(st.sampled_from(["single", "double"]), st.floats(-6.0, -0.1),
+                          st.sampled_from(["no stop by t_max", "unstable"])), max_size=4))
+def test_audit_line_lists_the_runs_not_audited(not_audited):
+    text = audit_line(not_audited)
+    if not not_audited:
+        assert text.startswith("Every case")
+    for name, c, outcome in not_audited:
+        assert f"{name} {c}: {outcome}" in text
+    assert text.count(";") == max(len(not_audited) - 1, 0)

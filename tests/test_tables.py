@@ -335,3 +335,294 @@ def test_study_figures_draw():
     for fig in figs:
         assert fig.axes
         plt.close(fig)
+
+
+# ------------------------------------------------------------------------------- the sweeps
+
+_SUMMARY = st.one_of(
+    st.builds(lambda t, k, q: {"status": 0, "stopping_time": t, "stop_kind": k, "q_min_deg": q},
+              st.floats(0.05, 2.0), st.sampled_from(["rest", "turning point"]),
+              st.floats(-40.0, 40.0).filter(lambda q: q != 0.0)),
+    st.just({"status": 2, "message": "the tip left the bed before the stopping criterion"}),
+    st.just({"status": 1, "message": "no stop by t_max"}))
+
+
+@given(st.dictionaries(st.floats(-8.0, -0.05).map(lambda r: round(r, 2)), _SUMMARY, min_size=1,
+                       max_size=10),
+       st.sampled_from([20.0, 45.0]))
+def test_angle_sweep_reads_its_runs(by_rate, q0):
+    rows = [({"q0": q0, "dq0": r}, s) for r, s in by_rate.items()]  # any order
+    rejected = [({"q0": 60.0, "dq0": -1.0}, "q0: the tip is not driven into the bed")]
+    sweeps = tables.sweep_angles(rows, rejected)
+    assert list(sweeps) == [q0, 60.0] and sweeps[60.0].points == ()
+    sw = sweeps[q0]
+    rates = [r for r, _ in sw.points]
+    assert rates == sorted(by_rate)
+    stops = [(r, s) for r, s in sw.points if "stopping_time" in s]
+    assert sw.stops == stops
+    times = [s["stopping_time"] for _, s in stops]
+    if len(times) < 2:
+        assert sw.falls_with_speed is None and sw.trend is None
+    else:
+        rising = all(a < b for a, b in zip(times, times[1:], strict=False))
+        assert sw.falls_with_speed == rising and sw.trend == ("order" if rising else "reversed")
+    assert sw.plunging == sum(s["stop_kind"] == "rest" and s["q_min_deg"] > 0 for _, s in stops)
+    assert sw.crossed == [r for r, s in stops if s["stop_kind"] == "rest" and s["q_min_deg"] < 0]
+    left = [r for r, s in sw.points if s["status"] == 2]
+    assert sw.left_bed == left and sw.exit_grid == (-max(left) if left else None)
+    assert sum(sw.counts.values()) == len(by_rate)
+    assert sw.kinds == sorted({s["stop_kind"] for _, s in stops})
+    text = tables.sweep_text(sweeps, {q0: 3.21} if left else {}, rejected)
+    lines = text.splitlines()
+    assert len(lines) == 3 and all(line.startswith("- ") for line in lines)
+    assert lines[0].startswith(f"- **q0 = {q0:g}°** ({len(stops)} of {len(by_rate)} rates")
+    assert ("3.210 rad/s" in lines[0]) == bool(left)
+    assert lines[2] == "- 1 combinations were rejected by granlib before running, e.g. " \
+                       "q0: the tip is not driven into the bed"
+    assert tables.held_plunging({"stop_kind": "rest", "q_min_deg": 3.0})
+    assert not tables.held_plunging({"stop_kind": "turning point", "q_min_deg": 3.0})
+
+
+def test_stopping_map_and_grid_outcomes():
+    rows = [({"dq10": -2.0, "dq20": -1.0}, {"status": 0, "stopping_time": 0.4}),
+            ({"dq10": -1.0, "dq20": -1.0}, {"status": 1, "stopping_time": None,
+                                             "message": "no stop by t_max"})]
+    rejected = [({"dq10": -1.0, "dq20": 0.0}, "dq20: out of range")]
+    xs, ys, times = tables.stopping_map(rows, rejected, "dq10", "dq20")
+    assert xs == [-2.0, -1.0] and ys == [-1.0, 0.0]
+    assert times[0, 0] == 0.4 and np.isnan(times).sum() == 3
+    assert tables.grid_outcomes(rows) == {"stopped": 1, "no stop by t_max": 1}
+
+
+def test_sweep_grid_sets_the_rejected_apart(monkeypatch):
+    from granlib.chapters import runs
+    from granlib.studies.sweep import INVALID
+
+    done = [({"dq0": -1.0}, {"status": 0}), ({"dq0": 1.0}, {"status": INVALID, "message": "no"})]
+    monkeypatch.setattr(runs, "sweep_rows", lambda kind, axes, strict: done)
+    assert runs.sweep_grid("single", {}) == ([done[0]], [({"dq0": 1.0}, "no")])
+
+
+def test_cached_study_keeps_and_replaces_its_file(tmp_path, monkeypatch):
+    from granlib.chapters import runs
+    from granlib.params import ParameterError
+
+    calls = []
+
+    def fake(kind, cases, resume=False, csv=None, **options):
+        calls.append((resume, csv))
+        if resume and csv is not None and csv.exists():
+            raise ParameterError("csv: not a study's file")
+        return "study"
+
+    monkeypatch.setattr(runs, "run_study", fake)
+    options = dict(rel_range=0.3, distribution="uniform", n_base=8, seed=0, jobs=1)
+    assert runs.cached_study("single", [], None, **options) == "study"
+    assert calls[-1] == (True, None)
+    path = runs.study_file(tmp_path / "kept", "single", 8, 0.3, "uniform", 0)
+    assert path == tmp_path / "kept" / "single-n8-r0.3-uniform-s0.csv"
+    path.write_text("damaged")
+    assert runs.cached_study("single", [], tmp_path / "kept", **options) == "study"
+    assert not path.exists() and calls[-1] == (False, path)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert runs.study_file(blocker / "sub", "single", 8, 0.3, "uniform", 0) is None
+
+
+# --------------------------------------------------------- uncertainty, laws and convergence
+
+def test_uq_notes_gaps_and_passing():
+    study = _Study([[np.nan, 0.2], [0.15, 0.3]], [{"dq0": -3.0}, {"dq0": -1.5}])
+    study.messages = [{"tip left the bed": 1}, {}]
+    study.missing = lambda c: float(np.isnan(study.times[:, c]).mean())
+    text = tables.uq_notes({"single": study, "double": study}, {"single": 1},
+                           {"single": [(0, "undefined")]})
+    assert text.startswith("The single pendulum's indices are those of the -1.5 rad/s impact")
+    assert "at -3 rad/s some of its 2 runs" in text and "tip left the bed: 1 run)" in text
+    assert text.endswith("The double pendulum has no Sobol indices at this range: every "
+                         "impact has draws without a stopping time.")
+    assert tables.uq_notes({"single": study}, {"single": 0}, {}, ("single",)) == ""
+    idx = [NS(name="beta", S1=0.1, S1_conf=0.01, ST=0.2, ST_conf=0.02),
+           NS(name="eta_h", S1=0.5, S1_conf=0.01, ST=0.9, ST_conf=0.03)]
+    name, gap, width = tables.uq_gaps({"single": idx}, {"beta": "B", "eta_h": "E"})["single"]
+    assert name == "E" and gap == pytest.approx(0.4) and width == pytest.approx(0.04)
+    assert tables.uq_passing({"single": study}) == [("single", "-3 rad/s", 0.5)]
+
+
+def test_law_refinement():
+    six = {("single", -3.0, "plunge"): NS(stopping_time=0.5),
+           ("single", -1.0, "plunge"): NS(stopping_time=None)}
+    finer = [NS(model="single", rate=-3.0, law="plunge", stopping_time=0.52),
+             NS(model="single", rate=-1.0, law="plunge", stopping_time=None)]
+    moved, same = tables.law_refinement(finer, six)
+    assert moved == [pytest.approx(0.02)] and same
+    finer[1] = NS(model="single", rate=-1.0, law="plunge", stopping_time=0.7)
+    assert not tables.law_refinement(finer, six)[1]
+
+
+def _fixed_step_run(t, message="stopped", **extras):
+    return NS(stopping_time=t, message=message, status=0 if t else 1,
+              extras={"stop_kind": "rest", **extras} if t else extras)
+
+
+def test_convergence_tables():
+    from granlib import reference
+
+    exact = {v: _fixed_step_run(t) for v, t in reference.SINGLE_STOPPING_TIMES.items()}
+    runs = {v: [_fixed_step_run(t + 1e-7), _fixed_step_run(None, "no stop by t_max")] for v, t in
+            reference.SINGLE_STOPPING_TIMES.items()}
+    errors = {v: [1e-7, None] for v in exact}
+    rows = _rows(tables.convergence_single(exact, runs, errors, 0, 0.5e-6))
+    assert len(rows) == 3 and all(r[5] == "yes" for r in rows)
+    assert all(r[1] == reference.printed("single", v) for r, v in zip(rows, exact, strict=True))
+    assert _rows(tables.convergence_single(exact, runs, errors, None, 0.5e-6))[0][-1] == "—"
+    lines = tables.convergence_digits(exact, runs, errors, 0).splitlines()
+    assert len(lines) == 3 and all("Euler is 1.0e-07 s late" in x for x in lines)
+    assert all("the Euler run has no stopping time (no stop by t_max)" in x
+               for x in tables.convergence_digits(exact, runs, errors, 1).splitlines())
+    cases = sorted(reference.DOUBLE_STOPPING_TIMES)
+    druns = {("heun", v): [_fixed_step_run(reference.DOUBLE_STOPPING_TIMES[v], sign_flips_z=3)]
+             for v in cases}
+    derrs = {key: [2e-6] for key in druns}
+    rows = _rows(tables.convergence_double(druns, derrs, [1e-6]))
+    assert len(rows) == 3 and rows[0][5] == "3" and rows[0][6] == "—"
+    text = tables.convergence_summary(errors, 0, druns, derrs, 0, ["heun"], cases)
+    assert "matches 3 of the paper's 3 printed values" in text
+    assert "by up to 1.0e-07 s" in text
+    assert "no run at the paper's steps" in tables.convergence_summary(
+        errors, None, druns, derrs, None, ["heun"], cases)
+
+
+# ---------------------------------------------------------------------------------- rest
+
+def test_printed_time():
+    assert tables.printed_time({-3.0: 0.430259}, -3.0, True) == "0.430259"
+    assert tables.printed_time({-3.0: 0.430259}, -3.0, False) == "—"
+    assert tables.printed_time({}, -2.0, True) == "—"
+
+
+def test_rest_tables_lay_out_every_fixed_step_run():
+    import math as _math
+
+    from granlib.models.single import pack
+    from granlib.studies.cases import run_case, validate_case
+
+    single_in = [{"q0": 30.0, "dq0": v, "t_max": 3.0} for v in (-3.0, -0.1)]
+    single = [run_case("single", c, until_rest=True)[0] for c in single_in]
+    pars = pack(validate_case("single", single_in[0], until_rest=True)[1], _math.radians(30.0))
+    at_stop, at_rest = tables.rest_single([-3.0, -0.1], single, pars, paper=True)
+    rows = _rows(at_stop)
+    assert [r[0] for r in rows] == ["-3", "-0.1"] and rows[0][2] == "0.430259"
+    assert _rows(tables.rest_single([-3.0, -0.1], single, pars, paper=False)[0])[0][2] == "—"
+    assert len(_rows(at_rest)) == 2
+    double = [run_case("double", {"q10": 75.0, "q20": 45.0, "dq10": a, "dq20": b,
+                                  "t_max": 3.0}, until_rest=True)[0]
+              for a, b in ((-5.0, -5.0), (-5.0, -3.0))]
+    at_stop, at_rest = tables.rest_double([(-5.0, -5.0), (-5.0, -3.0)], double, paper=True)
+    rows = _rows(at_stop)
+    assert rows[0][2] != "—" and rows[1][2] == "—"  # the paper has dq10 = dq20 only
+    assert len(_rows(at_rest)) == 2
+    lines = tables.rest_lines([-3.0, -0.1], single, [(-5.0, -5.0), (-5.0, -3.0)], double)
+    assert lines.count("\n") == 1 and "-0.1 rad/s" in lines and "(-5, -3) rad/s" in lines
+
+
+def test_convergence_figure_draws():
+    steps = [1e-4, 5e-5, 2e-5]
+    fig = study_figures.convergence_figure({-3.0: [1e-5, 5e-6, None]}, steps,
+                                           {("heun", -5.0): [1e-6, 0.0, 2e-7],
+                                            ("euler", -5.0): [1e-6, 5e-7, 2e-7]},
+                                           steps, [-5.0], ["heun", "euler"], 0.5e-6)
+    assert len(fig.axes) == 2 and fig.axes[1].get_legend() is not None
+    plt.close(fig)
+
+
+# ------------------------------------------- interpretations, sensitivity, energy, conclusion
+
+@given(st.lists(st.floats(-5e-6, 5e-6), min_size=3, max_size=3),
+       st.lists(st.floats(-5e-6, 5e-6), min_size=3, max_size=3))
+def test_readings_table_largest_difference(d1, d2):
+    printed = {-3.0: 0.430259, -1.5: 0.474437, -0.1: 0.553072}
+    times = {"a": [p + d for p, d in zip(printed.values(), d1, strict=True)],
+             "b": [p + d for p, d in zip(printed.values(), d2, strict=True)]}
+    table, worst = tables.readings_table(times, printed)
+    rows = _rows(table)
+    assert [r[0] for r in rows] == ["a", "b"]
+    for row, name in zip(rows, "ab", strict=True):
+        assert worst[name] == pytest.approx(max(abs(t - p) for t, p in
+                                                zip(times[name], printed.values(), strict=True)))
+        assert row[-1] == f"{1e6 * worst[name]:.2f}"
+
+
+def test_tableaux_table_counts_the_misses():
+    printed = {-5.0: 0.384001, -3.0: 0.417036}
+    times = {"good": [0.3840011, 0.417036], "bad": [0.384003, 0.417036]}
+    table, matches, misses = tables.tableaux_table(times, printed)
+    assert matches == ["good"] and misses == {"good": 0, "bad": 1}
+    assert [r[-1] for r in _rows(table)] == ["yes", "no"]
+
+
+def _sens(name, low, high, elasticity=None):
+    return NS(name=name, value=1.0, t_nominal=0.5, t_low=low, t_high=high,
+              elasticity=elasticity, outcomes={} if low else {"tip left the bed": 2},
+              swing=None if low is None else abs(high - low))
+
+
+def test_sensitivity_table_and_tornado():
+    results = {"single": [_sens("beta", 0.49, 0.52, -0.3), _sens("eta_h", None, 0.51)]}
+    rows = _rows(tables.sensitivity_table(results, {"beta": "B", "eta_h": "E"}, 0.2))
+    assert rows[0][3:6] == ["-10.000", "+20.000", "-0.3000"]
+    assert rows[1][3] == "—" and rows[1][-1] == "tip left the bed: 2"
+    assert tables.sensitivity_table({}, {}, 0.2) == ""
+    fig = study_figures.tornado_figure(results, {"beta": "B", "eta_h": "E"}, 0.2)
+    assert len(fig.axes) == 1
+    plt.close(fig)
+
+
+class _Audit:
+    def __init__(self, shares):
+        self._shares = shares
+        self.t = np.linspace(0.0, 0.4, 5)
+        self.kinetic = np.linspace(1.0, 0.0, 5)
+        self.mechanical = np.linspace(1.0, 0.2, 5)
+        self.work = {k: -s * (1 - self.kinetic) for k, s in shares.items()}
+        self.total_work = sum(self.work.values())
+
+    def shares(self):
+        return self._shares
+
+
+def test_energy_tables_and_figure():
+    from granlib.studies.energy import TERMS
+
+    a = _Audit(dict(zip(TERMS, (0.1, 0.2, 0.3, 0.4), strict=True)))
+    assert tables.work_share(a, ("drag_h", "drag_v")) == pytest.approx(
+        100 * (a.shares()["drag_h"] + a.shares()["drag_v"]))
+    rows = _rows(tables.energy_shares({"single": [(-3.0, a)], "double": []}))
+    assert rows == [["single", "-3.0", "1.000"] + [f"{100 * a.shares()[k]:.1f} %"
+                                                   for k in TERMS]]
+    for audited in ({"single": [(-3.0, a), (-1.0, a)], "double": [(-5.0, a)]},
+                    {"single": [], "double": []}):
+        fig = study_figures.energy_audit_figure(audited)
+        assert fig is not None
+        plt.close(fig)
+
+
+@given(st.lists(st.one_of(st.none(), st.floats(0.0, 2.0)), max_size=5))
+def test_grows_from_fastest(times):
+    found = tables.grows_from_fastest(times)
+    if None in times:
+        assert found is None
+    else:
+        assert found == all(a < b for a, b in zip(times, times[1:], strict=False))
+
+
+def test_conclusion_table_and_figure():
+    run = NS(stopping_time=0.43, status=0, extras={"stop_kind": "rest", "rest_time": 0.9})
+    rows = _rows(tables.conclusion_table({"single": ("single", {-3.0: run})}))
+    assert rows[0][:3] == ["single", "-3", "0.430259"] and rows[0][-1] == "0.9000"
+    rates = np.linspace(-5.0, -0.5, 10)
+    fig = study_figures.conclusion_figure(rates, np.linspace(0.3, 0.6, 10), 45.0, rates,
+                                          list(np.linspace(0.3, 0.6, 10)),
+                                          [None] + list(np.linspace(1.0, 2.0, 9)))
+    assert len(fig.axes) == 2
+    plt.close(fig)

@@ -14,6 +14,9 @@
 * :mod:`granlib.chapters.law_figures`, :mod:`granlib.chapters.study_figures` -- the figures of
   the chapter on the two resistance laws, and of the chapters on longer chains, uncertainty,
   sweeps and rest;
+* :mod:`granlib.chapters.runs` -- the study chapters' runs as those chapters call them (a
+  grid with its rejected combinations set apart, an uncertainty study kept for the next
+  execution);
 * :mod:`granlib.chapters.rerun` -- a chapter executed with new parameters and rendered as a
   page (``python -m granlib rerun``).
 

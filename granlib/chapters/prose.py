@@ -9,7 +9,7 @@ plain numbers (no plotting, no notebook state) and returns Markdown.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -19,7 +19,10 @@ __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_
            "energy_with_speed", "links_paragraph", "LawStop", "law_speed_sentence",
            "law_against_point", "calibration_sentence", "moment_sentence", "FEATURE_NAMES",
            "grain_verdict", "end_or_side", "free_link_sentence", "split_speed_line",
-           "kept_link_energy", "printed_value"]
+           "kept_link_energy", "printed_value", "LEFT_BED", "angle_clauses", "rejected_line",
+           "grid_outcome_line", "indices_note", "interactions_sentence", "sooner_verdict",
+           "refinement_sentence", "direction_sentence", "euler_digits_line", "paper_step_lines",
+           "no_sensitivity_line", "withdraw_sentence", "audit_line"]
 
 
 @dataclass(frozen=True)
@@ -870,3 +873,304 @@ def kept_link_energy(n_low: int, work_low: dict, n_high: int, work_high: dict) -
             f"term's share goes from {share(lo, 'static_v'):.1f} % to "
             f"{share(hi, 'static_v'):.1f} %, the horizontal drag's from "
             f"{share(lo, 'drag_h'):.1f} % to {share(hi, 'drag_h'):.1f} %.")
+
+
+# --------------------------------------------------------------------------- the sweeps chapter
+
+#: The outcome of a run whose tip swung through the bed and out (:func:`plotting.stop_outcome`).
+LEFT_BED = "the tip left the bed before the stopping criterion"
+
+
+def angle_clauses(plunging: int, crossed: Sequence[float], kinds: Sequence[str],
+                  exit_speed: float | None, outcomes: Mapping[str, int]) -> list[str]:
+    """The further clauses of an angle's line in the sweeps chapter (:func:`angle_summary`'s
+    ``extras``).
+
+    Parameters
+    ----------
+    plunging : int
+        How many stops are at rest before the rod reaches the vertical.
+    crossed : sequence of float
+        The rates (rad/s, negative) of the stops at rest past the vertical; named only when
+        some stops are held while plunging (the two kinds of rest side by side).
+    kinds : sequence of str
+        The stop kinds seen (``"rest"``, ``"turning point"``).
+    exit_speed : float or None
+        The speed (rad/s) from which the rod leaves the bed, by bisection.
+    outcomes : mapping
+        An outcome's words to its number of runs; those that neither stopped nor left the bed
+        are listed.
+    """
+    extras = []
+    if plunging:
+        extras.append(f"{plunging} of the stops are at rest before the rod reaches the "
+                      "vertical (held while still plunging)")
+    if plunging and crossed:
+        extras.append(f"{len(crossed)} impacts, from {-max(crossed):.2f} rad/s up, "
+                      "carry the rod past the vertical before it is held")
+    if kinds:
+        extras.append("at the stop the rod is " + " or ".join(
+            "where the bed can hold it" if k == "rest" else "at a turning point" for k in kinds))
+    if exit_speed is not None:
+        extras.append(f"bisection on the run's outcome puts the speed from which it leaves the "
+                      f"bed at {exit_speed:.3f} rad/s")
+    others = {k: n for k, n in outcomes.items() if not k.startswith("stopped") and k != LEFT_BED}
+    if others:
+        extras.append(", ".join(f"{n} runs: {k}" for k, n in others.items()))
+    return extras
+
+
+def rejected_line(count: int, example: str) -> str:
+    """How many combinations of a grid granlib rejected before running, with one reason."""
+    return f"{count} combinations were rejected by granlib before running, e.g. {example}"
+
+
+def grid_outcome_line(outcomes: Mapping[str, int], rejected: int = 0, example: str = "") -> str:
+    """A grid's outcomes in one sentence: each outcome's number of cases (sorted by the
+    outcome's words), then the combinations rejected before running, with one reason."""
+    parts = [f"{n} cases: {k}" for k, n in sorted(outcomes.items())]
+    if rejected:
+        parts.append(f"{rejected} combinations rejected before running (e.g. {example})")
+    return "Outcomes over the map: " + "; ".join(parts) + "."
+
+
+# ---------------------------------------------------------------------- the uncertainty chapter
+
+def indices_note(kind: str, chosen: str | None, undefined: Sequence[tuple[str, Mapping]],
+                 runs: int) -> str:
+    """Why a model's Sobol indices are those of the impact they are, or why it has none.
+
+    Parameters
+    ----------
+    kind : str
+        The model, ``"single"`` or ``"double"``.
+    chosen : str or None
+        The impact whose indices are shown (``"-3 rad/s"``); None: no impact has indices.
+    undefined : sequence of (str, mapping)
+        The impacts passed over before it, each with its runs' messages and their counts.
+    runs : int
+        The runs of the whole sample per impact.
+
+    Returns
+    -------
+    str
+        ``""`` when the first impact has indices.
+    """
+    if chosen is None:
+        return (f"The {kind} pendulum has no Sobol indices at this range: every impact "
+                f"has draws without a stopping time.")
+    if not undefined:
+        return ""
+    why = []
+    for impact, messages in undefined:
+        reasons = "; ".join(f"{m}: {k} run{'s' if k > 1 else ''}" for m, k in messages.items())
+        why.append(f"at {impact} some of its {runs} runs (the whole sample, not only the "
+                   f"independent draws of the table) have no stopping time ({reasons})")
+    return (f"The {kind} pendulum's indices are those of the {chosen} impact: "
+            + "; ".join(why) + ".")
+
+
+def interactions_sentence(gaps: Mapping[str, tuple[str, float, float]]) -> str:
+    """Whether the Sobol indices resolve an interaction, model by model.
+
+    ``gaps`` maps a model to the coefficient with the largest ``ST - S1``, that difference
+    and the sum of the two indices' confidence half-widths: an interaction is resolved when
+    the difference exceeds that sum.
+    """
+    lines = []
+    for kind, (name, gap, width) in gaps.items():
+        seen = gap > width
+        lines.append(f"for the {kind} pendulum the largest $S_T - S_1$ is {gap:.2f} "
+                     f"({name}), "
+                     + ("larger than" if seen else "within")
+                     + f" the sum of the two intervals ({width:.2f})"
+                     + (": an interaction the one-at-a-time study cannot see" if seen
+                        else ": no interaction is resolved at this sample size"))
+    return "Interactions: " + "; ".join(lines) + "."
+
+
+def sooner_verdict(p_lowest: float, pair: str | None, rel_range: float,
+                   passing: Sequence[tuple[str, str, float]] = ()) -> str:
+    """Does the paper's "faster stops sooner" survive the coefficients' uncertainty?
+
+    Parameters
+    ----------
+    p_lowest : float
+        The lowest probability, over the pairs of a model's impacts, that the faster stops
+        sooner (above 1: no pair).
+    pair : str or None
+        That pair in words.
+    rel_range : float
+        The coefficients' relative range (0.3: within 30 %).
+    passing : sequence of (str, str, float)
+        Model, impact and the fraction of its draws whose tip passes through the bed, for the
+        impacts where some do.
+    """
+    if p_lowest > 1.0:
+        verdict = "No model has two impacts to compare here."
+    elif p_lowest == 1.0:
+        verdict = ("In every draw where both impacts stop, the faster one stops sooner: within "
+                   f"±{100 * rel_range:.0f} % on every coefficient, the paper's conclusion holds "
+                   "— the impact rate moves the stopping time more than the coefficients' "
+                   "uncertainty does.")
+    else:
+        verdict = (f"In {100 * (1 - p_lowest):.1f} % of the draws where both stop, the faster "
+                   f"impact of the {pair} pair stops later: the paper's conclusion does not "
+                   f"hold everywhere within ±{100 * rel_range:.0f} % on the coefficients.")
+    if passing:
+        verdict += (" A fast impact with weak resistance may not stop in the bed at all: "
+                    + "; ".join(f"at the {k} pendulum's {impact} impact the tip passes through "
+                                f"the bed in {100 * f:.0f} % of the draws"
+                                for k, impact, f in passing) + ".")
+    return verdict
+
+
+# ----------------------------------------------------------------------------- the laws chapter
+
+def refinement_sentence(moved: Sequence[float], same: bool) -> str:
+    """What halving the step and doubling the nodes does to the distributed law's runs.
+
+    ``moved`` are the changes of the stopping times (s, of the runs that stop both times);
+    ``same`` whether every run keeps its outcome (a stop or not).
+    """
+    text = (f"Halving the step and doubling the nodes moves the distributed law's stopping times "
+            f"above by at most {max(moved):.1e} s" if moved else
+            "No distributed-law run above stops, with the step halved and the nodes doubled "
+            "either")
+    return text + (" and changes no run's outcome." if same else
+                   ", but changes the outcome of a run: read the table with that in mind.")
+
+
+def direction_sentence(single_deg: float, double_deg: float) -> str:
+    """The direction in which each model's tip enters the bed (degrees below the horizontal,
+    at the paper's fastest impacts), and what it means for the two laws."""
+    return (f"The direction of motion explains the pattern of the table. The single "
+            f"pendulum's tip enters the bed moving {single_deg:.0f}° below the horizontal, "
+            f"the double pendulum's {double_deg:.0f}° (at the paper's fastest impacts): the "
+            "rod sweeps through the bed, where the sideways rule makes the two laws agree, and "
+            "the double pendulum's striking link plunges, where the rules and the paper's law "
+            "part ({numref}`fig-laws-history`).")
+
+
+# ----------------------------------------------------------------------- the convergence chapter
+
+def euler_digits_line(rate: float, printed: str, exact_time: float | None,
+                      exact_message: str = "", error: float | None = None,
+                      run_message: str = "", step_listed: bool = True,
+                      significant: int = 6) -> str:
+    """One impact of the single pendulum: Euler's error at the paper's step and whose the
+    printed digits are (the model's when the exact solution rounds to them,
+    :func:`printed_value`, the rule of :func:`printed_digits`).
+
+    Parameters
+    ----------
+    rate : float
+        The impact rate (rad/s).
+    printed : str
+        The paper's printed stopping time.
+    exact_time, exact_message
+        The exact stopping time (s, None if none) and how the exact run ended.
+    error, run_message
+        Euler minus exact at the paper's step (s, None if the Euler run has no stop) and how
+        the Euler run ended.
+    step_listed : bool
+        Whether the paper's step is among the steps run.
+    significant : int
+        The significant digits the paper prints.
+    """
+    if exact_time is None:
+        return f"* {rate:g} rad/s: no exact stopping time ({exact_message})."
+    if not step_listed:
+        return f"* {rate:g} rad/s: the paper's step is not among `single_steps`."
+    if error is None:
+        return f"* {rate:g} rad/s: the Euler run has no stopping time ({run_message})."
+    model_digits = printed_value(exact_time, significant) == float(printed)
+    return (f"* {rate:g} rad/s: Euler is {abs(error):.1e} s "
+            + ("late" if error > 0 else "early") + "; the exact solution rounds to "
+            + f"{exact_time:.{significant}g} against the printed "
+            + f"{printed}: the printed digits are "
+            + ("the model's" if model_digits else "Euler's, not the model's") + ".")
+
+
+def paper_step_lines(single_errors: Sequence[float],
+                     double: Mapping[str, tuple[Sequence[float], int, int]]) -> str:
+    """What the errors at the paper's steps mean for its six values, as bullets.
+
+    Parameters
+    ----------
+    single_errors : sequence of float
+        Euler minus exact at the paper's step (s), for the single pendulum's impacts that stop.
+    double : mapping
+        A method to its errors at the paper's step (s, of the impacts that stop), how many of
+        the paper's printed values it matches to the sixth decimal, and how many there are.
+    """
+    lines = []
+    for m, (errs, agree, total) in double.items():
+        if not errs:
+            continue
+        head = f"* **Double pendulum, {m} at $h = 10^{{-6}}$ s.** "
+        lines.append(head + (f"The stopping time is {min(errs):.1e} to {max(errs):.1e} s later "
+                             "than the exact one " if min(errs) > 0 else
+                             f"The error against the exact stopping time ranges from "
+                             f"{min(errs):+.1e} to {max(errs):+.1e} s ")
+                     + f"and matches {agree} of the paper's {total} printed values to the "
+                       "sixth decimal.")
+    if single_errors:
+        lines.insert(0, f"* **Single pendulum, Euler at $h = 2\\times10^{{-5}}$ s.** The "
+                        f"model's own stopping times differ from the Euler values by up to "
+                        f"{max(abs(e) for e in single_errors):.1e} s.")
+    if lines:
+        lines.append("* Where a printed value differs from the exact one, its last digits are "
+                     "properties of the step, not of the chain.")
+    else:
+        lines.append("* With these parameters no run at the paper's steps has a stopping time to "
+                     "compare.")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------- the sensitivity and energy chapters
+
+def no_sensitivity_line(failed: Mapping[str, str], cases: Mapping) -> str:
+    """The models whose nominal case has no stopping time, so no sensitivity: each with its
+    case and how the run ended; ``""`` when every model has one."""
+    if not failed:
+        return ""
+    return ("No sensitivity (the nominal case has no stopping time): "
+            + "; ".join(f"{name} pendulum {cases[name]}: {msg}" for name, msg in failed.items())
+            + ".")
+
+
+def withdraw_sentence(spread: float, name: str, move: float, t_nominal: float, swing: float,
+                      paper_gap: float) -> str:
+    """How much one withdrawing coefficient moves the double pendulum's stopping time, beside
+    the gap between the paper's printed values and the exact ones.
+
+    Parameters
+    ----------
+    spread : float
+        The relative change of the coefficient (0.2: 20 %).
+    name : str
+        The coefficient as the paper writes it.
+    move : float
+        The larger of its one-sided changes of the stopping time (s, :func:`one_sided_change`).
+    t_nominal : float
+        The nominal stopping time (s).
+    swing : float
+        The span of its bar, from the lower to the upper value (s).
+    paper_gap : float
+        The largest difference between the paper's printed values and the exact ones (s).
+    """
+    return (f"A {spread:.0%} change of one withdrawing coefficient ({name}), up or "
+            f"down, moves the double pendulum's stopping time by up to {1e3 * move:.1f} ms "
+            f"({100 * move / t_nominal:.1f} % of {t_nominal:.4f} s); its whole bar, from "
+            f"−{spread:.0%} to +{spread:.0%}, spans {1e3 * swing:.1f} ms. The paper's printed "
+            f"values and the exact ones differ by at most {1e6 * paper_gap:.0f} µs.")
+
+
+def audit_line(not_audited: Sequence[tuple[str, object, str]]) -> str:
+    """Whether every case of the energy chapter is audited, or which are not: ``(model, case,
+    outcome)`` of each run without a stopping time."""
+    if not not_audited:
+        return "Every case meets the stopping criterion and is audited."
+    return ("Not audited (no stopping time): "
+            + "; ".join(f"{name} {c}: {outcome}" for name, c, outcome in not_audited) + ".")

@@ -22,7 +22,8 @@ __all__ = ["TERM_COLORS", "chain_shapes_figure", "chain_depth_figure", "chain_ti
            "chain_held_figure", "chain_energy_figure", "chain_energy_speed_figure",
            "uq_distribution_figure", "uq_sobol_figure", "uq_convergence_figure", "PALETTE",
            "sweep_single_figure", "sweep_double_figure", "angle_until_rest",
-           "rest_single_figure", "rest_double_figure"]
+           "rest_single_figure", "rest_double_figure", "METHOD_LINES", "convergence_figure",
+           "tornado_figure", "energy_audit_figure", "conclusion_figure"]
 
 #: One colour per resistance term (:data:`granlib.studies.energy.TERMS`): blue for the static
 #: terms, red for the drag, the vertical one lighter.
@@ -419,5 +420,157 @@ def rest_double_figure(cases, runs):
         ax.set_ylabel(f"$q_{k + 1}$ [°]")
         ax.grid(True, alpha=0.5)
     axes[0].legend(frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------- the convergence chapter
+
+#: The line style of each fixed-step method of the double pendulum (another method: dotted).
+METHOD_LINES = {"heun": "-", "rk4": "--"}
+
+
+def convergence_figure(single_errors, single_steps, double_errors, double_steps, double_cases,
+                       double_methods, half_digit: float):
+    """The error of the stopping time against the step, log-log: the single pendulum's
+    explicit Euler (left), the double pendulum's methods (right), with a slope-1 guide and
+    half a printed digit (dotted).
+
+    Parameters
+    ----------
+    single_errors : mapping
+        A single-pendulum impact rate to its errors (s, None where none), one per step of
+        ``single_steps``.
+    double_errors : mapping
+        ``(method, rate)`` to the errors at each of ``double_steps``.
+    double_cases, double_methods : sequence
+        The double pendulum's impact rates and methods, in the legend's order.
+    half_digit : float
+        Half a unit of the paper's last printed digit (s).
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(10, 6.2))
+    for i, (v, e) in enumerate(single_errors.items()):
+        pts = [(h, abs(x)) for h, x in zip(single_steps, e, strict=True) if x]
+        if pts:
+            axes[0].loglog(*zip(*pts, strict=True), marker="o", label=rf"$\dot q_0 = {v:g}$",
+                           **style(i))
+    for i, v in enumerate(double_cases):
+        for m in double_methods:
+            pts = [(h, abs(x)) for h, x in zip(double_steps, double_errors[m, v], strict=True)
+                   if x]
+            if pts:
+                axes[1].loglog(*zip(*pts, strict=True), marker="o" if m == "heun" else "s",
+                               mfc="none",
+                               color=style(i)["color"], ls=METHOD_LINES.get(m, ":"),
+                               label=f"{v:g}, {m}")
+    for ax, steps in ((axes[0], single_steps), (axes[1], double_steps)):
+        h = np.array(steps)
+        ax.loglog(h, 5e-7 * h / h[-1], color="0.6", lw=0.8, label="slope 1")
+        ax.axhline(half_digit, color="0.3", lw=0.8, ls=":")
+        ax.set_xlabel("step h [s]")
+        ax.grid(True, which="both", alpha=0.4)
+    axes[0].set_ylabel("|fixed step − exact| [s]")
+    axes[0].set_title("single pendulum, explicit Euler")
+    axes[1].set_title("double pendulum, Sign[] at every stage")
+    axes[0].legend(frameon=False, title="impact (rad/s)", loc="upper center",
+                   bbox_to_anchor=(0.5, -0.2), ncols=2)
+    axes[1].legend(frameon=False, title="impact (rad/s), method", loc="upper center",
+                   bbox_to_anchor=(0.5, -0.2), ncols=2)
+    fig.tight_layout()
+    return fig
+
+
+# ------------------------------------------------- the sensitivity, energy and conclusion chapters
+
+def tornado_figure(results, names, spread: float):
+    """One panel per model: each coefficient's change of the stopping time (ms) at
+    ``-spread`` (blue) and ``+spread`` (orange), the most influential on top.
+
+    ``results`` maps a model to its :func:`granlib.studies.sensitivity.coefficient_sensitivity`
+    result (at least one model); ``names`` a coefficient to its name as the paper writes it.
+    """
+    fig, axes = plt.subplots(1, len(results), figsize=(4.6 * len(results) + 0.8, 4.6),
+                             squeeze=False)
+    for ax, (name, sens) in zip(axes[0], results.items(), strict=True):
+        t0 = sens[0].t_nominal
+        shown = [s for s in sens if s.t_low is not None or s.t_high is not None][::-1]
+        labels = [names[s.name] for s in shown]
+        lows = [0.0 if s.t_low is None else (s.t_low - t0) * 1e3 for s in shown]
+        highs = [0.0 if s.t_high is None else (s.t_high - t0) * 1e3 for s in shown]
+        ax.barh(labels, lows, color="#0072B2", label=f"−{spread:.0%}")
+        ax.barh(labels, highs, color="#D55E00", label=f"+{spread:.0%}")
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("change of stopping time [ms]")
+        ax.set_title(f"{name} pendulum, t = {t0:.4f} s")
+        ax.legend(frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def energy_audit_figure(audited):
+    """The energy audit of the fastest and the slowest audited case of each model: kinetic
+    energy, the change of mechanical energy and the work of each resistance term against time.
+
+    ``audited`` maps ``"single"`` and ``"double"`` to their ``(case, audit)`` pairs, the
+    fastest first; with none, a figure that says so.
+    """
+    panels = [(name, c, a) for name, runs in audited.items()
+              for c, a in (runs[:1] + runs[-1:] if len(runs) > 1 else runs)]
+    if not panels:
+        fig = plt.figure(figsize=(6, 1))
+        fig.text(0.5, 0.5, "no case met the stopping criterion", ha="center")
+        return fig
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), squeeze=False)
+    for ax in axes.flat:
+        ax.set_visible(False)
+    for name, col in (("single", 0), ("double", 1)):
+        for row, (_, c, a) in enumerate(p for p in panels if p[0] == name):
+            ax = axes[row, col]
+            ax.set_visible(True)
+            ax.plot(a.t, a.kinetic, color="k", lw=1.4, label="kinetic")
+            ax.plot(a.t, a.mechanical - a.mechanical[0], color="0.5", ls="--", lw=1.2,
+                    label="mechanical − initial")
+            for k in TERMS:
+                ax.plot(a.t, a.work[k], color=TERM_COLORS[k], lw=1.4, label=TERM_LABELS[k])
+            ax.set_title(f"{name}, impact {c} rad/s")
+            ax.set_ylabel("energy, work [J]")
+            ax.set_xlabel("time [s]")
+            ax.grid(True, alpha=0.4)
+    handles, labels = next(ax for ax in axes.flat if ax.get_visible()).get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncols=3, frameon=False)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    return fig
+
+
+def conclusion_figure(far_rates, far_times, q0_far: float, diag_rates, diag_stop, diag_rest):
+    """Left: the single pendulum's stopping time against the impact speed at a far-from-vertical
+    angle, its shortest marked; right: the double pendulum's stopping and rest times along the
+    diagonal dq10 = dq20.
+
+    Parameters
+    ----------
+    far_rates, far_times : array
+        The rates (rad/s) and stopping times (s, NaN where none) at ``q0_far`` (deg).
+    diag_rates : array
+        The double pendulum's rates (rad/s).
+    diag_stop, diag_rest : sequence of float or None
+        Its stopping and rest times (s).
+    """
+    i_min = int(np.nanargmin(far_times))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6))
+    axes[0].plot(-far_rates, far_times, color="#009E73", lw=1.8, label="paper's stop")
+    axes[0].plot([-far_rates[i_min]], [far_times[i_min]], "o", color="k", ms=7,
+                 label="shortest")
+    axes[0].set_xlabel(r"impact speed $-\dot q_0$ [rad/s]")
+    axes[0].set_ylabel("exact time [s]")
+    axes[0].set_title(f"single pendulum, q0 = {q0_far:g}°")
+    axes[1].plot(-diag_rates, diag_stop, "o-", color=style(0)["color"], label="paper's stop")
+    axes[1].plot(-diag_rates, [np.nan if t is None else t for t in diag_rest], "s--",
+                 color=style(1)["color"], label="true rest")
+    axes[1].set_xlabel(r"impact speed $-\dot q_{10} = -\dot q_{20}$ [rad/s]")
+    axes[1].set_title("double pendulum, (75°, 45°)")
+    for ax in axes:
+        ax.grid(True, alpha=0.4)
+        ax.legend(frameon=False)
     fig.tight_layout()
     return fig

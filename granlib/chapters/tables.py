@@ -11,12 +11,35 @@ text or rows.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from .plotting import markdown_table
-from .prose import LawStop, printed_value
+from .. import reference
+from ..models.single import holding_torque_range
+from ..studies.energy import TERMS
+from .plotting import (
+    markdown_table,
+    microseconds_from,
+    rest_case,
+    rest_outcome,
+    seconds,
+    stop_kind_words,
+    stop_outcome,
+)
+from .prose import (
+    LawStop,
+    angle_clauses,
+    angle_summary,
+    euler_digits_line,
+    indices_note,
+    paper_step_lines,
+    printed_value,
+    rejected_line,
+    rest_line,
+)
 
 __all__ = ["DASH", "dash", "bullets", "fields", "LAW_MODEL_NAMES", "LAW_WORDS", "LAW_SHORT",
            "law_stop_text", "law_stop", "law_coefficients", "law_six_cases", "law_deepest",
@@ -24,7 +47,13 @@ __all__ = ["DASH", "dash", "bullets", "fields", "LAW_MODEL_NAMES", "LAW_WORDS", 
            "free_link_data", "CHAIN_FAMILY_NAMES", "TERM_LABELS", "chain_cuts", "chain_end",
            "chain_equal_links", "chain_split", "chain_energy_bars", "chain_energy", "UQ_RATE",
            "impact_label", "uq_data", "uq_summary", "uq_indices", "uq_sooner", "step_error",
-           "observed_order", "mean_order", "printed_status", "within_frame"]
+           "observed_order", "mean_order", "printed_status", "within_frame", "held_plunging",
+           "AngleSweep", "sweep_angles", "sweep_text", "grid_outcomes", "stopping_map",
+           "uq_notes", "uq_gaps", "uq_passing", "law_refinement", "convergence_single",
+           "convergence_digits", "convergence_double", "convergence_summary", "printed_time",
+           "rest_single", "rest_double", "rest_lines", "readings_table", "tableaux_table",
+           "sensitivity_table", "work_share", "energy_shares", "grows_from_fastest",
+           "conclusion_table"]
 
 #: What a cell shows when it has no value.
 DASH = "—"
@@ -563,3 +592,534 @@ def within_frame(extras: Mapping, low: str, high: str, frame: Sequence[float]) -
     """Whether a run's range, ``extras[low]`` to ``extras[high]``, lies inside ``frame``
     (lowest, highest), as a plotted frame of the paper's figures."""
     return frame[0] <= extras[low] and extras[high] <= frame[1]
+
+
+# --------------------------------------------------------------------------- the sweeps chapter
+
+def held_plunging(summary: Mapping) -> bool:
+    """Whether a run stopped at rest before the rod reached the vertical: the first phase
+    (plunging) was the whole motion.  ``summary`` is a run's ``--json`` summary."""
+    return summary.get("stop_kind") == "rest" and summary.get("q_min_deg", -1.0) > 0.0
+
+
+@dataclass(frozen=True)
+class AngleSweep:
+    """One impact angle of the single pendulum's sweep of impact rates.
+
+    Attributes
+    ----------
+    angle : float
+        The impact angle q0 (deg).
+    points : tuple of (float, mapping)
+        Each rate (rad/s) of the sweep at this angle with its run's ``--json`` summary, the
+        fastest impact (most negative rate) first.
+    """
+
+    angle: float
+    points: tuple = ()
+
+    @property
+    def stops(self) -> list:
+        """The points whose run reached the stopping time, the fastest first."""
+        return [(rate, s) for rate, s in self.points if s.get("stopping_time") is not None]
+
+    @property
+    def falls_with_speed(self) -> bool | None:
+        """Whether the stopping time grows strictly from the fastest stop to the slowest;
+        None with fewer than two stops."""
+        ts = [s["stopping_time"] for _, s in self.stops]
+        return bool(np.all(np.diff(ts) > 0)) if len(ts) > 1 else None
+
+    @property
+    def trend(self) -> str | None:
+        """``"order"``, ``"reversed"`` or None, as :func:`prose.sweep_overview` reads it."""
+        falls = self.falls_with_speed
+        return None if falls is None else ("order" if falls else "reversed")
+
+    @property
+    def plunging(self) -> int:
+        """How many stops are at rest before the rod reaches the vertical
+        (:func:`held_plunging`)."""
+        return sum(held_plunging(s) for _, s in self.stops)
+
+    @property
+    def crossed(self) -> list:
+        """The rates of the stops at rest past the vertical: the impact carried the rod
+        through q = 0 first."""
+        return [rate for rate, s in self.stops
+                if s.get("stop_kind") == "rest" and s.get("q_min_deg", 1.0) < 0.0]
+
+    @property
+    def left_bed(self) -> list:
+        """The rates whose rod swung through the bed and left it (status 2)."""
+        return [rate for rate, s in self.points if s.get("status") == 2]
+
+    @property
+    def exit_grid(self) -> float | None:
+        """The slowest impact speed of the grid (rad/s, positive) whose rod left the bed."""
+        return -max(self.left_bed) if self.left_bed else None
+
+    @property
+    def kinds(self) -> list:
+        """The stop kinds of the stops (``"rest"``, ``"turning point"``), sorted."""
+        return sorted({s.get("stop_kind") for _, s in self.stops})
+
+    @property
+    def counts(self) -> dict:
+        """How many runs ended with each outcome (:func:`plotting.stop_outcome`)."""
+        counts = {}
+        for _, s in self.points:
+            counts[stop_outcome(s)] = counts.get(stop_outcome(s), 0) + 1
+        return counts
+
+
+def sweep_angles(rows: Sequence, rejected: Sequence = ()) -> dict:
+    """The single pendulum's sweep, angle by angle: ``{q0: AngleSweep}``, the angles sorted
+    (those whose every case granlib rejected included, with no points).
+
+    ``rows`` and ``rejected`` are :func:`granlib.chapters.runs.sweep_grid`'s results.
+    """
+    angles = sorted({c["q0"] for c, _ in rows} | {c["q0"] for c, _ in rejected})
+    return {q0: AngleSweep(q0, tuple(sorted(((c["dq0"], s) for c, s in rows if c["q0"] == q0),
+                                            key=lambda p: p[0])))
+            for q0 in angles}
+
+
+def sweep_text(sweeps: Mapping, exit_speeds: Mapping, rejected: Sequence = ()) -> str:
+    """The sweep in words, one bullet per angle (:func:`prose.angle_summary` with the clauses
+    of :func:`prose.angle_clauses`), and one for the rejected combinations.
+
+    Parameters
+    ----------
+    sweeps : mapping
+        :func:`sweep_angles`' result.
+    exit_speeds : mapping
+        An angle to the speed from which the rod leaves the bed (rad/s), by bisection; the
+        angles whose rod does not leave it left out.
+    rejected : sequence of (case, reason)
+        The combinations granlib rejected.
+    """
+    text = []
+    for q0, sw in sweeps.items():
+        extras = angle_clauses(sw.plunging, sw.crossed, sw.kinds, exit_speeds.get(q0),
+                               sw.counts)
+        pts = [(rate, s["stopping_time"]) for rate, s in sw.stops]
+        text.append("- " + angle_summary(q0, pts, len(sw.points), sw.exit_grid, extras))
+    if rejected:
+        text.append("- " + rejected_line(len(rejected), rejected[0][1]))
+    return "\n".join(text)
+
+
+def grid_outcomes(rows: Sequence) -> dict:
+    """How many runs of a grid ended with each outcome (:func:`plotting.stop_outcome`).
+
+    ``rows`` are ``(case, summary)`` pairs.
+    """
+    outcomes = {}
+    for _, s in rows:
+        outcomes[stop_outcome(s)] = outcomes.get(stop_outcome(s), 0) + 1
+    return outcomes
+
+
+def stopping_map(rows: Sequence, rejected: Sequence, x: str,
+                 y: str) -> tuple[list, list, np.ndarray]:
+    """A grid's stopping times as a map: the values of axes ``x`` and ``y`` (sorted, those of
+    the rejected cases included) and the times, one row per ``y``, NaN where no stop."""
+    xs = sorted({c[x] for c, _ in rows} | {c[x] for c, _ in rejected})
+    ys = sorted({c[y] for c, _ in rows} | {c[y] for c, _ in rejected})
+    times = np.full((len(ys), len(xs)), np.nan)
+    for c, s in rows:
+        if s.get("stopping_time") is not None:
+            times[ys.index(c[y]), xs.index(c[x])] = s["stopping_time"]
+    return xs, ys, times
+
+
+# ------------------------------------------------------- the uncertainty chapter, in sentences
+
+def uq_notes(studies: Mapping, chosen: Mapping, undefined: Mapping,
+             kinds: Sequence[str] = ("single", "double")) -> str:
+    """Why each model's Sobol indices are those of their impact, or why it has none
+    (:func:`prose.indices_note`), in one paragraph.
+
+    Parameters
+    ----------
+    studies : mapping
+        A model to its :func:`granlib.studies.uncertainty.run_study` result.
+    chosen : mapping
+        A model to the index of the impact whose indices are shown; a model without indices
+        left out.
+    undefined : mapping
+        A model to the ``(index, reason)`` of the impacts passed over.
+    kinds : sequence of str
+        The models, in the paragraph's order.
+    """
+    notes = []
+    for kind in kinds:
+        study = studies.get(kind)
+        if kind not in chosen:
+            notes.append(indices_note(kind, None, (), 0))
+            continue
+        skipped = [(impact_label(kind, study.cases[c]), study.messages[c])
+                   for c, _ in undefined.get(kind, ())]
+        note = indices_note(kind, impact_label(kind, study.cases[chosen[kind]]), skipped,
+                            study.times.shape[0])
+        if note:
+            notes.append(note)
+    return " ".join(notes)
+
+
+def uq_gaps(indices: Mapping, names: Mapping) -> dict:
+    """Each model's coefficient with the largest ``ST - S1``: ``{model: (name, ST - S1,
+    ST_conf + S1_conf)}``, as :func:`prose.interactions_sentence` reads it."""
+    gaps = {}
+    for kind, idx in indices.items():
+        gap = max(idx, key=lambda i: i.ST - i.S1)
+        gaps[kind] = (names[gap.name], gap.ST - gap.S1, gap.ST_conf + gap.S1_conf)
+    return gaps
+
+
+def uq_passing(studies: Mapping) -> list:
+    """The impacts some of whose draws have no stop (the tip passes through the bed):
+    ``(model, impact, fraction of the draws)``, as :func:`prose.sooner_verdict` reads them."""
+    return [(k, impact_label(k, s.cases[c]), s.missing(c))
+            for k, s in studies.items() for c in range(len(s.cases)) if s.missing(c) > 0]
+
+
+# ------------------------------------------------------------------ the laws chapter's refinement
+
+def law_refinement(finer: Sequence, runs: Mapping) -> tuple[list, bool]:
+    """How refined runs differ from the chapter's: the changes of the stopping times (s, of the
+    runs that stop both times) and whether every run keeps its outcome.
+
+    ``finer`` are the refined runs (``model``, ``rate``, ``law``, ``stopping_time``); ``runs``
+    maps ``(model, rate, law)`` to the chapter's run, as :func:`prose.refinement_sentence`
+    reads them.
+    """
+    moved = [abs(f.stopping_time - runs[(f.model, f.rate, f.law)].stopping_time) for f in finer
+             if f.stopping_time is not None
+             and runs[(f.model, f.rate, f.law)].stopping_time is not None]
+    same = all((f.stopping_time is None) == (runs[(f.model, f.rate, f.law)].stopping_time is None)
+               for f in finer)
+    return moved, same
+
+
+# ----------------------------------------------------------------- the convergence chapter's tables
+
+def convergence_single(exact: Mapping, runs: Mapping, errors: Mapping, k: int | None,
+                       half_digit: float) -> str:
+    """The single pendulum at the paper's step: the printed value, Euler's and the exact
+    stopping time, their difference and whether it is within half a printed digit.
+
+    Parameters
+    ----------
+    exact, runs, errors : mapping
+        An impact rate to its exact run, its Euler runs (one per step) and their errors (s).
+    k : int or None
+        The index of the paper's step among the steps; None if it is not one of them.
+    half_digit : float
+        Half a unit of the paper's last printed digit (s).
+    """
+    rows = []
+    for v, ex in exact.items():
+        run = runs[v][k] if k is not None else None
+        e = None if run is None else errors[v][k]
+        rows.append([f"{v:g}", reference.printed("single", v),
+                     seconds(run.stopping_time if run else None, 7),
+                     seconds(ex.stopping_time, 7), dash(e, "+.2e"),
+                     DASH if e is None else ("yes" if abs(e) < half_digit else "no"),
+                     DASH if run is None else stop_outcome(run)])
+    return markdown_table(
+        ["$\\dot q_0$ (rad/s)", "paper's printed value (s)", "Euler at the paper's step (s)",
+         "exact (s)", "Euler − exact (s)", "within half a printed digit", "outcome"], rows)
+
+
+def convergence_digits(exact: Mapping, runs: Mapping, errors: Mapping, k: int | None) -> str:
+    """Whose the single pendulum's printed digits are, one bullet per impact
+    (:func:`prose.euler_digits_line`); the arguments as :func:`convergence_single`'s."""
+    lines = []
+    for v, ex in exact.items():
+        run = runs[v][k] if k is not None else None
+        lines.append(euler_digits_line(
+            v, reference.printed("single", v), ex.stopping_time, ex.message,
+            None if k is None else errors[v][k], "" if run is None else run.message,
+            k is not None, reference.PRINTED_DIGITS))
+    return "\n".join(lines)
+
+
+def convergence_double(runs: Mapping, errors: Mapping, steps: Sequence[float]) -> str:
+    """Every fixed-step run of the double pendulum: its stopping time, its error and the sign
+    flips of the tip's velocity.  ``runs`` and ``errors`` map ``(method, rate)`` to the runs
+    and errors at each of ``steps``."""
+    rows = []
+    for (m, v), rs in runs.items():
+        for h, r, e in zip(steps, rs, errors[m, v], strict=True):
+            rows.append([f"{v:g}", m, f"{h:.0e}", seconds(r.stopping_time, 9),
+                         dash(e, "+.2e"),
+                         str(r.extras.get("sign_flips_z", DASH)),
+                         str(r.extras.get("sign_flips_x", DASH)), stop_outcome(r)])
+    return markdown_table(
+        ["$\\dot q_{10} = \\dot q_{20}$ (rad/s)", "method", "h (s)",
+         "fixed-step stopping time (s)", "fixed step − exact (s)", "sign flips of $V_{Ez}$",
+         "sign flips of $V_{Ex}$", "outcome"], rows)
+
+
+def convergence_summary(single_errors: Mapping, k_single: int | None, runs: Mapping,
+                        errors: Mapping, k_double: int | None, methods: Sequence[str],
+                        cases: Sequence[float]) -> str:
+    """What the errors at the paper's steps mean for its six values
+    (:func:`prose.paper_step_lines`).
+
+    Parameters
+    ----------
+    single_errors : mapping
+        A single-pendulum impact to its Euler errors (s), one per step.
+    k_single, k_double : int or None
+        The index of the paper's step among each model's steps; None if it is not one.
+    runs, errors : mapping
+        ``(method, rate)`` to the double pendulum's runs and errors, one per step.
+    methods, cases : sequence
+        The double pendulum's methods and impact rates.
+    """
+    single = [] if k_single is None else [e[k_single] for e in single_errors.values()]
+    double = {}
+    for m in methods:
+        errs = [] if k_double is None else [errors[m, v][k_double] for v in cases]
+        agree = 0 if k_double is None else sum(
+            runs[m, v][k_double].stopping_time is not None
+            and round(runs[m, v][k_double].stopping_time, 6)
+            == round(reference.DOUBLE_STOPPING_TIMES[v], 6) for v in cases)
+        double[m] = ([e for e in errs if e is not None], agree, len(cases))
+    return paper_step_lines([e for e in single if e is not None], double)
+
+
+# ------------------------------------------------------------------------- the rest chapter
+
+def printed_time(table: Mapping, key: float, shown: bool) -> str:
+    """The paper's printed stopping time of a case (``table[key]``, as ``%g``) when ``shown``
+    (the paper has the case, with the paper's setup) and the table has it; a dash otherwise."""
+    value = table.get(key) if shown else None
+    return DASH if value is None else f"{value:g}"
+
+
+def rest_single(rates: Sequence[float], runs: Sequence, pars, paper: bool) -> tuple[str, str]:
+    """The single pendulum's runs continued to rest, as two tables: at the paper's criterion
+    (the angle there, the gravity torque and the static range that holds it), and at rest.
+
+    Parameters
+    ----------
+    rates : sequence of float
+        The impact rates (rad/s).
+    runs : sequence
+        Their runs (``until_rest=True``).
+    pars
+        The model's packed parameters at the impact angle
+        (:func:`granlib.models.single.pack`).
+    paper : bool
+        Whether the cases are the paper's (its angle and setup): its printed values shown.
+    """
+    at_stop, to_rest = [], []
+    for v, r in zip(rates, runs, strict=True):
+        row = [f"{v:g}", stop_outcome(r),
+               printed_time(reference.SINGLE_STOPPING_TIMES, float(v), paper),
+               seconds(r.stopping_time)]
+        if r.stopping_time is None:
+            at_stop.append(row + [DASH] * 3)
+            to_rest.append([f"{v:g}", rest_outcome(r), DASH, DASH, DASH])
+            continue
+        y = r.sol(r.stopping_time)[:, 0]
+        tau_g, lo, hi = holding_torque_range(y, pars)
+        at_stop.append(row + [f"{math.degrees(y[0]):.2f}", f"{tau_g:.3f}",
+                              f"[{lo:.3f}, {hi:.3f}]"])
+        rest = r.extras["rest_time"]
+        to_rest.append([f"{v:g}", rest_outcome(r), seconds(rest, 4),
+                        DASH if rest is None else f"{r.extras['rest_q_deg']:.2f}",
+                        str(len(r.phases))])
+    return (markdown_table(["$\\dot q_0$ (rad/s)", "at the paper's criterion",
+                            "paper's printed value (s)", "stopping time, exact (s)",
+                            "q there (°)", "gravity torque (N m)",
+                            "static torque range (N m)"], at_stop),
+            markdown_table(["$\\dot q_0$ (rad/s)", "continued to rest",
+                            "at rest from, exact (s)", "rest angle (°)", "regimes"], to_rest))
+
+
+def rest_double(cases: Sequence, runs: Sequence, paper: bool) -> tuple[str, str]:
+    """The double pendulum's runs continued to rest, as two tables: at the paper's criterion
+    and at rest.  ``cases`` are the ``(dq10, dq20)`` pairs; ``paper`` whether the angles and
+    setup are the paper's (its printed values shown for its cases, dq10 = dq20)."""
+    at_stop, to_rest = [], []
+    for (a, b), r in zip(cases, runs, strict=True):
+        ex = r.extras
+        rest = ex.get("rest_time")
+        case = f"({a:g}, {b:g})"
+        at_stop.append([case, stop_outcome(r),
+                        printed_time(reference.DOUBLE_STOPPING_TIMES, float(a),
+                                     paper and a == b),
+                        seconds(r.stopping_time)])
+        to_rest.append([case, rest_outcome(r), seconds(rest, 4),
+                        DASH if rest is None else f"{ex['rest_q1_deg']:.2f}",
+                        DASH if rest is None else f"{ex['rest_q2_deg']:.2f}",
+                        str(len(r.phases))])
+    header = "$(\\dot q_{10}, \\dot q_{20})$ (rad/s)"
+    return (markdown_table([header, "at the paper's criterion", "paper's printed value (s)",
+                            "stopping time, exact (s)"], at_stop),
+            markdown_table([header, "continued to rest", "at rest from, exact (s)",
+                            "$q_1$ at rest (°)", "$q_2$ at rest (°)", "regimes"], to_rest))
+
+
+def rest_lines(rates: Sequence[float], single: Sequence, cases: Sequence,
+               double: Sequence) -> str:
+    """Where each run is at the stopping time (:func:`prose.rest_line`), one bullet per
+    model."""
+    return "\n".join([
+        "* Single pendulum, at the stopping time: "
+        + "; ".join(rest_line(rest_case(r, v), f"{v:g} rad/s")
+                    for v, r in zip(rates, single, strict=True)) + ".",
+        "* Double pendulum, at the stopping time: "
+        + "; ".join(rest_line(rest_case(r, a), f"({a:g}, {b:g}) rad/s")
+                    for (a, b), r in zip(cases, double, strict=True)) + "."])
+
+
+# ------------------------------------------------------------------ the interpretations chapter
+
+def readings_table(times: Mapping[str, Sequence[float]], printed: Mapping) -> tuple[str, dict]:
+    """The single pendulum's stopping time under each reading of the paper, against its printed
+    values.
+
+    Parameters
+    ----------
+    times : mapping
+        A reading to its stopping times (s), one per case of ``printed``, in its order.
+    printed : mapping
+        An impact rate (rad/s) to the paper's printed stopping time (s).
+
+    Returns
+    -------
+    (str, dict)
+        The Markdown table and each reading's largest difference to the printed values (s).
+    """
+    rows, worst = [], {}
+    for name, ts in times.items():
+        deltas = [t - p for t, p in zip(ts, printed.values(), strict=True)]
+        worst[name] = max(abs(d) for d in deltas)
+        rows.append([name] + [f"{t:.6f} ({microseconds_from(t, p)})"
+                              for t, p in zip(ts, printed.values(), strict=True)]
+                    + [f"{1e6 * worst[name]:.2f}"])
+    table = markdown_table(
+        ["reading"] + [f"$\\dot q_0 = {v:g}$ rad/s: t [s] (Δ to paper [µs])" for v in printed]
+        + ["largest \\|Δ\\| [µs]"], rows)
+    return table, worst
+
+
+def tableaux_table(times: Mapping[str, Sequence[float]], printed: Mapping,
+                   significant: int = 6) -> tuple[str, list, dict]:
+    """The double pendulum's stopping time under each Runge-Kutta tableau, against the paper's
+    printed values.
+
+    Parameters
+    ----------
+    times : mapping
+        A tableau to its stopping times (s), one per case of ``printed``, in its order.
+    printed : mapping
+        An impact rate (rad/s) to the paper's printed stopping time (s).
+    significant : int
+        The significant digits the paper prints.
+
+    Returns
+    -------
+    (str, list, dict)
+        The Markdown table, the tableaux that give every printed digit, and how many printed
+        values each misses.
+    """
+    rows, matches, misses = [], [], {}
+    for name, ts in times.items():
+        shown = [float(f"{t:.{significant}g}") for t in ts]
+        misses[name] = sum(a != b for a, b in zip(shown, printed.values(), strict=True))
+        if not misses[name]:
+            matches.append(name)
+        # a fixed-step run stops at a step end, a multiple of h = 1 µs: the differences to the
+        # printed values are whole microseconds
+        rows.append([name] + [f"{t:.6f} ({1e6 * (t - p):+.0f})"
+                              for t, p in zip(ts, printed.values(), strict=True)]
+                    + ["no" if misses[name] else "yes"])
+    table = markdown_table(
+        ["method"] + [f"$\\dot q_{{10}} = \\dot q_{{20}} = {v:g}$ rad/s: t [s] (Δ [µs])"
+                      for v in printed] + ["all printed digits"], rows)
+    return table, matches, misses
+
+
+# ------------------------------------------------------------------------ the sensitivity chapter
+
+def _ms(t, t0) -> str:
+    return DASH if t is None else f"{(t - t0) * 1e3:+.3f}"
+
+
+def sensitivity_table(results: Mapping, names: Mapping, spread: float) -> str:
+    """Each coefficient's change of the stopping time at ``-spread`` and ``+spread`` (ms), its
+    elasticity and the runs without a stopping time; ``""`` when no model has results.
+
+    ``results`` maps a model to its :func:`granlib.studies.sensitivity.coefficient_sensitivity`
+    result; ``names`` a coefficient to its name as the paper writes it.
+    """
+    rows = []
+    for name, sens in results.items():
+        for s in sens:
+            note = "; ".join(f"{k}: {v}" for k, v in s.outcomes.items()) or DASH
+            rows.append([name, names[s.name], f"{s.value:g}", _ms(s.t_low, s.t_nominal),
+                         _ms(s.t_high, s.t_nominal), dash(s.elasticity, "+.4f"), note])
+    if not rows:
+        return ""
+    return markdown_table(["model", "coefficient", "value", f"−{spread:.0%} (ms)",
+                           f"+{spread:.0%} (ms)", "elasticity", "runs without a stopping time"],
+                          rows)
+
+
+# ----------------------------------------------------------------------------- the energy chapter
+
+def work_share(audit, keys: Iterable[str]) -> float:
+    """The share (%) of the dissipated energy done by the resistance terms ``keys``."""
+    sh = audit.shares()
+    return 100 * sum(sh[k] for k in keys)
+
+
+def energy_shares(audited: Mapping[str, Sequence]) -> str:
+    """Each audited run's dissipated energy and each term's share of it.
+
+    ``audited`` maps a model to its ``(case, audit)`` pairs
+    (:func:`granlib.studies.energy.audit_single`, ``audit_double``).
+    """
+    rows = []
+    for name, runs in audited.items():
+        for c, a in runs:
+            sh = a.shares()
+            rows.append([name, str(c), f"{-a.total_work[-1]:.3f}"]
+                        + [f"{100 * sh[k]:.1f} %" for k in TERMS])
+    return markdown_table(["model", "impact (rad/s)", "dissipated (J)"]
+                          + [TERM_LABELS[k] for k in TERMS], rows)
+
+
+# ------------------------------------------------------------------------- the conclusion chapter
+
+def grows_from_fastest(times: Sequence[float | None]) -> bool | None:
+    """True if the times grow strictly from the fastest impact to the slowest (None if one is
+    missing)."""
+    if any(t is None for t in times):
+        return None
+    return bool(np.all(np.diff(times) > 0))
+
+
+def conclusion_table(runs: Mapping[str, tuple[str, Mapping]]) -> str:
+    """The paper's cases beside the exact stopping and rest times.
+
+    ``runs`` maps a model (``"single"``, ``"double"``) to its name in the table and its runs
+    continued to rest, by impact rate.
+    """
+    rows = []
+    for model, (name, by_rate) in runs.items():
+        for v, r in by_rate.items():
+            rows.append([name, f"{v:g}", reference.printed(model, v), seconds(r.stopping_time),
+                         stop_kind_words(r.extras["stop_kind"]) if r.status == 0
+                         else stop_outcome(r),
+                         seconds(r.extras.get("rest_time"), 4)])
+    return markdown_table(
+        ["model", "impact rate (rad/s)", "paper's printed value (s)", "stopping time, exact (s)",
+         "at the stop", "at rest from, exact (s)"], rows)
