@@ -738,3 +738,39 @@ def test_audit_line_lists_the_runs_not_audited(not_audited):
     for name, c, outcome in not_audited:
         assert f"{name} {c}: {outcome}" in text
     assert text.count(";") == max(len(not_audited) - 1, 0)
+
+
+from granlib.chapters.prose import curve_ends, regimes_sentence  # noqa: E402
+
+
+@given(st.lists(st.sampled_from(["-3 rad/s (unstable)", "-1 rad/s (no stop by t_max)"]),
+                max_size=3), st.sampled_from(["", ", where $\\dot q = 0$"]))
+def test_curve_ends_names_every_run_that_did_not_stop(ended, where):
+    text = curve_ends(ended, where)
+    assert text.startswith("Every curve" if not ended else "A curve")
+    assert f"at the stopping time{where}" in text
+    for e in ended:
+        assert e in text
+
+
+@given(st.integers(1, 4), st.lists(st.floats(0.0, 1.0), max_size=4))
+def test_regimes_sentence_gives_each_share_in_order(sequences, sliding):
+    text = regimes_sentence(sequences, sliding)
+    assert text.startswith("Every case follows the same" if sequences == 1
+                           else "The cases follow different")
+    assert ", ".join(f"{100 * f:.0f} %" for f in sliding) + " of each run" in text
+
+
+from granlib.chapters.prose import animation_caption  # noqa: E402
+
+
+@given(st.one_of(st.none(), st.floats(0.01, 2.0)), st.floats(0.01, 5.0),
+       st.one_of(st.none(), st.just("0.430259")))
+def test_animation_caption_labels_every_time(stop, t_end, printed):
+    text = animation_caption("Single", stop, "stopped (rest)", t_end, printed)
+    if stop is None:
+        assert "no stopping time (stopped (rest))" in text and f"t = {t_end:.4f} s." in text
+        assert "paper prints" not in text
+    else:
+        assert f"exact stopping time {stop:.6f} s, stopped (rest)" in text
+        assert ("the paper prints 0.430259 s" in text) == (printed is not None)

@@ -626,3 +626,40 @@ def test_conclusion_table_and_figure():
                                           [None] + list(np.linspace(1.0, 2.0, 9)))
     assert len(fig.axes) == 2
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------- the model chapters
+
+def test_model_chapter_tables_and_phases():
+    from granlib.models.double import simulate_double
+    from granlib.models.single import simulate_single
+
+    rates = [-3.0, -0.1]
+    results = {m: [simulate_single(30.0, v, method=m, step=2e-5) for v in rates]
+               for m in ("events", "euler")}
+    table, ends = tables.single_methods(rates, ["0.430259", None], results, "2 \\times 10^{-5}")
+    rows = _rows(table)
+    assert rows[0][1] == "0.430259" and rows[1][1] == "—" and rows[1][3] == "—"
+    assert len(_rows(ends)) == 2
+    plunge, withdraw = tables.phase_durations(results["events"][0])
+    assert plunge + withdraw == pytest.approx(results["events"][0].stopping_time, abs=1e-9)
+    fig = study_figures.phases_figure(["-3"], [(plunge, withdraw)], "events")
+    plt.close(fig)
+    plt.close(study_figures.phases_figure([], [], "events"))
+    pairs = [(-5.0, -5.0)]
+    dres = {m: [simulate_double(75.0, 45.0, -5.0, -5.0, method=m, step=1e-5)]
+            for m in ("events", "heun", "rk4")}
+    table, ends = tables.double_methods(pairs, ["0.384"], dres)
+    assert _rows(table)[0][:2] == ["(-5, -5)", "0.384"] and len(_rows(table)[0]) == 8
+    assert len(_rows(ends)[0]) == 4
+    phases = _rows(tables.double_phases(pairs, dres["events"]))
+    assert len(phases) == len(dres["events"][0].phases)
+
+
+def test_explore_grid_words_and_cells():
+    from granlib.chapters import explore
+
+    grid = {"stop": [[0, 0, 1], [2, 0, 1]], "dq10": [-5.0, -3.0], "dq20": [-1.0]}
+    assert explore.stop_count(grid, 0) == 3 and explore.stop_count(grid, 4) == 0
+    assert explore.stop_words(grid) == "3 turning point, 2 rest, 1 tip left the bed"
+    assert explore.on_grid(grid, (-3.0 + 1e-12, -1.0)) and not explore.on_grid(grid, (-4.0, -1.0))

@@ -55,7 +55,8 @@ __all__ = ["single_grid", "double_grid", "single_curves", "quantize", "dequantiz
            "axis_values", "STOP_KINDS", "REGIME_CODES", "PAGE_STEP", "PAGE_T_MAX",
            "PAGE_Q10_RANGE", "PAGE_Q20_RANGE", "PAGE_RATE_RANGE", "SINGLE_Q0_RANGE",
            "SINGLE_RATE_RANGE", "MAX_SINGLE_ANGLES", "MAX_SINGLE_RATES", "MAX_DOUBLE_RATES",
-           "MAX_SAMPLES", "AXES", "check_parameters", "check_combination"]
+           "MAX_SAMPLES", "AXES", "check_parameters", "check_combination", "stop_count",
+           "stop_words", "on_grid"]
 
 #: How a run ended, as the page names it: code -> words.  Codes 0/1 are the paper's stop
 #: (status 0) with the stop kind of the library's ``stop_kind``.
@@ -688,3 +689,24 @@ def case_figure(grid: dict, dq10: float, dq20: float):
                  f"q10' = {dq10:g}, q20' = {dq20:g} rad/s: {stopped} "
                  f"({STOP_KINDS[grid['stop'][i][j]]})", fontsize=10)
     return fig
+
+
+def stop_count(grid: dict, code: int) -> int:
+    """How many cases of a grid (:func:`single_grid`, :func:`double_grid`) ended with the stop
+    kind ``code`` (a key of :data:`STOP_KINDS`)."""
+    return sum(c == code for row in grid["stop"] for c in row)
+
+
+def stop_words(grid: dict) -> str:
+    """A grid's cases by how they ended, in words: ``"310 turning point, 2 rest"`` (the kinds
+    of :data:`STOP_KINDS` that occur, in its order)."""
+    return ", ".join(f"{stop_count(grid, k)} {w}" for k, w in STOP_KINDS.items()
+                     if stop_count(grid, k))
+
+
+def on_grid(grid: dict, case) -> bool:
+    """Whether a double pendulum's case ``(dq10, dq20)`` is a cell of the grid
+    (:func:`double_grid`), to 1e-9 rad/s."""
+    a, b = case
+    return (any(abs(a - v) < 1e-9 for v in grid["dq10"])
+            and any(abs(b - v) < 1e-9 for v in grid["dq20"]))

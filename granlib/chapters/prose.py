@@ -22,7 +22,8 @@ __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_
            "kept_link_energy", "printed_value", "LEFT_BED", "angle_clauses", "rejected_line",
            "grid_outcome_line", "indices_note", "interactions_sentence", "sooner_verdict",
            "refinement_sentence", "direction_sentence", "euler_digits_line", "paper_step_lines",
-           "no_sensitivity_line", "withdraw_sentence", "audit_line"]
+           "no_sensitivity_line", "withdraw_sentence", "audit_line", "curve_ends",
+           "regimes_sentence", "animation_caption"]
 
 
 @dataclass(frozen=True)
@@ -1174,3 +1175,41 @@ def audit_line(not_audited: Sequence[tuple[str, object, str]]) -> str:
         return "Every case meets the stopping criterion and is audited."
     return ("Not audited (no stopping time): "
             + "; ".join(f"{name} {c}: {outcome}" for name, c, outcome in not_audited) + ".")
+
+
+# -------------------------------------------------------------------------- the model chapters
+
+def curve_ends(ended: Sequence[str], where: str = "") -> str:
+    """Where a figure's curves end: at the stopping time (``where`` says what holds there,
+    ``", where $\\dot q = 0$"``), or, for the runs in ``ended`` (each in words, with how it
+    ended), where the run ended without a stop."""
+    if not ended:
+        return f"Every curve ends at the stopping time{where}."
+    return (f"A curve ends at the stopping time{where}, or where its run ended without a stop: "
+            + "; ".join(ended) + ".")
+
+
+def regimes_sentence(sequences: int, sliding: Sequence[float]) -> str:
+    """Whether the cases follow one sequence of regimes (``sequences`` is how many distinct
+    sequences there are) and the fraction of each run spent sliding at constant depth, in the
+    order of the cases."""
+    return (("Every case follows the same sequence of regimes. " if sequences == 1 else
+             "The cases follow different sequences of regimes. ")
+            + "The tip slides at constant depth ($V_{Ez}$ held at zero) for "
+            + ", ".join(f"{100 * f:.0f} %" for f in sliding)
+            + " of each run, in the order of the table.")
+
+
+def animation_caption(name: str, stopping_time: float | None, outcome: str, t_end: float,
+                      printed: str | None = None) -> str:
+    """What an animation shows, with every time labelled by where it comes from: from impact
+    to the exact stopping time (s) and how the run stopped, with the paper's printed value
+    when it has one; or, without a stopping time, to the end of the run (``t_end``, s)."""
+    if stopping_time is None:
+        return (f"**{name}:** no stopping time ({outcome}); animated from impact to the "
+                f"end of the run, t = {t_end:.4f} s.")
+    text = (f"**{name}:** animated from impact to the exact stopping time "
+            f"{stopping_time:.6f} s, {outcome}")
+    if printed is not None:
+        text += f"; the paper prints {printed} s for this case"
+    return text + "."

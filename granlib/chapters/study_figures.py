@@ -23,7 +23,7 @@ __all__ = ["TERM_COLORS", "chain_shapes_figure", "chain_depth_figure", "chain_ti
            "uq_distribution_figure", "uq_sobol_figure", "uq_convergence_figure", "PALETTE",
            "sweep_single_figure", "sweep_double_figure", "angle_until_rest",
            "rest_single_figure", "rest_double_figure", "METHOD_LINES", "convergence_figure",
-           "tornado_figure", "energy_audit_figure", "conclusion_figure"]
+           "tornado_figure", "energy_audit_figure", "conclusion_figure", "phases_figure"]
 
 #: One colour per resistance term (:data:`granlib.studies.energy.TERMS`): blue for the static
 #: terms, red for the drag, the vertical one lighter.
@@ -573,4 +573,31 @@ def conclusion_figure(far_rates, far_times, q0_far: float, diag_rates, diag_stop
         ax.grid(True, alpha=0.4)
         ax.legend(frameon=False)
     fig.tight_layout()
+    return fig
+
+
+# -------------------------------------------------------------------------- the model chapters
+
+def phases_figure(labels, durations, method: str):
+    """Where the stopping time goes: one stacked bar per impact, the time spent plunging
+    (dark) under the time spent withdrawing (light).
+
+    ``labels`` name the impacts; ``durations`` are their ``(plunging, withdrawing)`` times (s,
+    :func:`granlib.chapters.tables.phase_durations`); ``method`` the runs' method, for the
+    title.  With no impact, the figure says that no case reached the stopping time.
+    """
+    plunging = [d[0] for d in durations]
+    withdrawing = [d[1] for d in durations]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6), layout="constrained")
+    ax.bar(labels, plunging, color="0.45", label="plunging ($V_{Ez} > 0$)")
+    ax.bar(labels, withdrawing, bottom=plunging, color="0.8",
+           label="withdrawing ($V_{Ez} < 0$)")
+    if not labels:
+        ax.text(0.5, 0.5, "no case reached the stopping time", ha="center",
+                transform=ax.transAxes)
+    ax.set_xlabel(r"impact angular velocity $\dot q_0$ [rad/s]")
+    ax.set_ylabel("duration [s]")
+    # the legend above the axes: inside, it covers a bar whatever the corner
+    fig.legend(frameon=False, loc="outside upper center", ncols=2)
+    ax.set_title(f"Where the stopping time goes ({method} method)")
     return fig

@@ -25,7 +25,9 @@ from .plotting import (
     microseconds_from,
     rest_case,
     rest_outcome,
+    run_summary,
     seconds,
+    seconds_fine,
     stop_kind_words,
     stop_outcome,
 )
@@ -53,7 +55,8 @@ __all__ = ["DASH", "dash", "bullets", "fields", "LAW_MODEL_NAMES", "LAW_WORDS", 
            "convergence_digits", "convergence_double", "convergence_summary", "printed_time",
            "rest_single", "rest_double", "rest_lines", "readings_table", "tableaux_table",
            "sensitivity_table", "work_share", "energy_shares", "grows_from_fastest",
-           "conclusion_table"]
+           "conclusion_table", "single_methods", "double_methods", "double_phases",
+           "phase_durations"]
 
 #: What a cell shows when it has no value.
 DASH = "—"
@@ -1123,3 +1126,79 @@ def conclusion_table(runs: Mapping[str, tuple[str, Mapping]]) -> str:
     return markdown_table(
         ["model", "impact rate (rad/s)", "paper's printed value (s)", "stopping time, exact (s)",
          "at the stop", "at rest from, exact (s)"], rows)
+
+
+# ---------------------------------------------------------------------------- the model chapters
+
+def single_methods(rates: Sequence[float], printed: Sequence[str | None], results: Mapping,
+                   step_tex: str) -> tuple[str, str]:
+    """The single pendulum's stopping times by the paper's method and the exact one, against
+    the printed values (µs), and how each run ended.
+
+    Parameters
+    ----------
+    rates : sequence of float
+        The impact rates (rad/s).
+    printed : sequence of str or None
+        The paper's printed value of each, as printed; None where the paper has none.
+    results : mapping
+        ``"euler"`` and ``"events"`` to their runs, one per rate.
+    step_tex : str
+        The Euler step (s) as TeX.
+    """
+    rows, ends = [], []
+    for i, v in enumerate(rates):
+        p = None if printed[i] is None else float(printed[i])
+        a, b = results["euler"][i].stopping_time, results["events"][i].stopping_time
+        rows.append([f"{v:g}", DASH if printed[i] is None else printed[i],
+                     seconds_fine(a), microseconds_from(a, p),
+                     seconds_fine(b), microseconds_from(b, p)])
+        ends.append([f"{v:g}", run_summary(results["events"][i]),
+                     run_summary(results["euler"][i])])
+    return (markdown_table(["$\\dot q_0$ (rad/s)", "paper's printed value (s)",
+                            f"paper's method: Euler, $h = {step_tex}$ s (s)", "Δ (µs)",
+                            "exact: granlib `events` (s)", "Δ (µs)"], rows),
+            markdown_table(["$\\dot q_0$ (rad/s)", "exact (`events`)",
+                            "paper's method (`euler`)"], ends))
+
+
+def double_methods(velocities: Sequence, printed: Sequence[str | None],
+                   results: Mapping) -> tuple[str, str]:
+    """The double pendulum's stopping times by Heun, RK4 and the exact solution, against the
+    printed values (µs), and how each run ended (the exact one with its last regime).
+
+    ``velocities`` are the ``(dq10, dq20)`` pairs; ``printed`` the paper's value of each as
+    printed (None where it has none); ``results`` maps ``"events"``, ``"heun"`` and ``"rk4"`` to
+    their runs, one per pair.
+    """
+    rows, ends = [], []
+    for i, (a, b) in enumerate(velocities):
+        p = None if printed[i] is None else float(printed[i])
+        times = [results[name][i].stopping_time for name in ("heun", "rk4", "events")]
+        rows.append([f"({a:g}, {b:g})", DASH if printed[i] is None else printed[i]]
+                    + [c for t in times for c in (seconds_fine(t), microseconds_from(t, p))])
+        ends.append([f"({a:g}, {b:g})"] + [run_summary(results[name][i], with_regime=True)
+                                           for name in ("events", "heun", "rk4")])
+    header = "$(\\dot q_{10}, \\dot q_{20})$ (rad/s)"
+    return (markdown_table([header, "printed (s)", "Heun (s)", "Δ (µs)", "RK4 (s)", "Δ (µs)",
+                            "exact (s)", "Δ (µs)"], rows),
+            markdown_table([header, "exact (`events`)", "paper's method (`heun`)",
+                            "RK4 (`rk4`)"], ends))
+
+
+def double_phases(velocities: Sequence, runs: Sequence) -> str:
+    """Every phase of the double pendulum's exact runs: its regime, its span, the modes of the
+    tip's velocity and what ended it.  ``velocities`` are the ``(dq10, dq20)`` pairs."""
+    rows = []
+    for (a, b), r in zip(velocities, runs, strict=True):
+        for ph in r.phases:
+            rows.append([f"({a:g}, {b:g})", ph.regime, f"{ph.start:.4f}", f"{ph.end:.4f}",
+                         f"{ph.sgn_x:+.0f}", f"{ph.sgn_z:+.0f}", ph.end_reason])
+    return markdown_table(["case", "regime", "from (s)", "to (s)", "mode of $V_{Ex}$",
+                           "mode of $V_{Ez}$", "ended by"], rows)
+
+
+def phase_durations(result, names: Sequence[str] = ("plunging", "withdrawing")) -> list:
+    """The time (s) a run spent in each regime of ``names``."""
+    return [sum(ph.end - ph.start for ph in result.phases if ph.regime == name)
+            for name in names]
