@@ -878,7 +878,8 @@ def kept_link_energy(n_low: int, work_low: dict, n_high: int, work_high: dict) -
 
 # --------------------------------------------------------------------------- the sweeps chapter
 
-#: The outcome of a run whose tip swung through the bed and out (:func:`plotting.stop_outcome`).
+#: The outcome of a run whose tip swung through the bed and out
+#: (:func:`granlib.chapters.plotting.stop_outcome`).
 LEFT_BED = "the tip left the bed before the stopping criterion"
 
 

@@ -635,7 +635,8 @@ class AngleSweep:
 
     @property
     def trend(self) -> str | None:
-        """``"order"``, ``"reversed"`` or None, as :func:`prose.sweep_overview` reads it."""
+        """``"order"``, ``"reversed"`` or None, as
+        :func:`granlib.chapters.prose.sweep_overview` reads it."""
         falls = self.falls_with_speed
         return None if falls is None else ("order" if falls else "reversed")
 
@@ -647,7 +648,7 @@ class AngleSweep:
 
     @property
     def crossed(self) -> list:
-        """The rates of the stops at rest past the vertical: the impact carried the rod
+        """The rates of the stops at rest past the vertical, where the impact carried the rod
         through q = 0 first."""
         return [rate for rate, s in self.stops
                 if s.get("stop_kind") == "rest" and s.get("q_min_deg", 1.0) < 0.0]
@@ -669,7 +670,8 @@ class AngleSweep:
 
     @property
     def counts(self) -> dict:
-        """How many runs ended with each outcome (:func:`plotting.stop_outcome`)."""
+        """How many runs ended with each outcome
+        (:func:`granlib.chapters.plotting.stop_outcome`)."""
         counts = {}
         for _, s in self.points:
             counts[stop_outcome(s)] = counts.get(stop_outcome(s), 0) + 1
@@ -689,8 +691,9 @@ def sweep_angles(rows: Sequence, rejected: Sequence = ()) -> dict:
 
 
 def sweep_text(sweeps: Mapping, exit_speeds: Mapping, rejected: Sequence = ()) -> str:
-    """The sweep in words, one bullet per angle (:func:`prose.angle_summary` with the clauses
-    of :func:`prose.angle_clauses`), and one for the rejected combinations.
+    """The sweep in words, one bullet per angle (:func:`granlib.chapters.prose.angle_summary`
+    with the clauses of :func:`granlib.chapters.prose.angle_clauses`), and one for the
+    rejected combinations.
 
     Parameters
     ----------
@@ -714,7 +717,8 @@ def sweep_text(sweeps: Mapping, exit_speeds: Mapping, rejected: Sequence = ()) -
 
 
 def grid_outcomes(rows: Sequence) -> dict:
-    """How many runs of a grid ended with each outcome (:func:`plotting.stop_outcome`).
+    """How many runs of a grid ended with each outcome
+    (:func:`granlib.chapters.plotting.stop_outcome`).
 
     ``rows`` are ``(case, summary)`` pairs.
     """
@@ -742,7 +746,7 @@ def stopping_map(rows: Sequence, rejected: Sequence, x: str,
 def uq_notes(studies: Mapping, chosen: Mapping, undefined: Mapping,
              kinds: Sequence[str] = ("single", "double")) -> str:
     """Why each model's Sobol indices are those of their impact, or why it has none
-    (:func:`prose.indices_note`), in one paragraph.
+    (:func:`granlib.chapters.prose.indices_note`), in one paragraph.
 
     Parameters
     ----------
@@ -773,7 +777,7 @@ def uq_notes(studies: Mapping, chosen: Mapping, undefined: Mapping,
 
 def uq_gaps(indices: Mapping, names: Mapping) -> dict:
     """Each model's coefficient with the largest ``ST - S1``: ``{model: (name, ST - S1,
-    ST_conf + S1_conf)}``, as :func:`prose.interactions_sentence` reads it."""
+    ST_conf + S1_conf)}``, as :func:`granlib.chapters.prose.interactions_sentence` reads it."""
     gaps = {}
     for kind, idx in indices.items():
         gap = max(idx, key=lambda i: i.ST - i.S1)
@@ -783,7 +787,8 @@ def uq_gaps(indices: Mapping, names: Mapping) -> dict:
 
 def uq_passing(studies: Mapping) -> list:
     """The impacts some of whose draws have no stop (the tip passes through the bed):
-    ``(model, impact, fraction of the draws)``, as :func:`prose.sooner_verdict` reads them."""
+    ``(model, impact, fraction of the draws)``, as
+    :func:`granlib.chapters.prose.sooner_verdict` reads them."""
     return [(k, impact_label(k, s.cases[c]), s.missing(c))
             for k, s in studies.items() for c in range(len(s.cases)) if s.missing(c) > 0]
 
@@ -795,8 +800,8 @@ def law_refinement(finer: Sequence, runs: Mapping) -> tuple[list, bool]:
     runs that stop both times) and whether every run keeps its outcome.
 
     ``finer`` are the refined runs (``model``, ``rate``, ``law``, ``stopping_time``); ``runs``
-    maps ``(model, rate, law)`` to the chapter's run, as :func:`prose.refinement_sentence`
-    reads them.
+    maps ``(model, rate, law)`` to the chapter's run, as
+    :func:`granlib.chapters.prose.refinement_sentence` reads them.
     """
     moved = [abs(f.stopping_time - runs[(f.model, f.rate, f.law)].stopping_time) for f in finer
              if f.stopping_time is not None
@@ -838,7 +843,8 @@ def convergence_single(exact: Mapping, runs: Mapping, errors: Mapping, k: int | 
 
 def convergence_digits(exact: Mapping, runs: Mapping, errors: Mapping, k: int | None) -> str:
     """Whose the single pendulum's printed digits are, one bullet per impact
-    (:func:`prose.euler_digits_line`); the arguments as :func:`convergence_single`'s."""
+    (:func:`granlib.chapters.prose.euler_digits_line`); the arguments as
+    :func:`convergence_single`'s."""
     lines = []
     for v, ex in exact.items():
         run = runs[v][k] if k is not None else None
@@ -870,7 +876,7 @@ def convergence_summary(single_errors: Mapping, k_single: int | None, runs: Mapp
                         errors: Mapping, k_double: int | None, methods: Sequence[str],
                         cases: Sequence[float]) -> str:
     """What the errors at the paper's steps mean for its six values
-    (:func:`prose.paper_step_lines`).
+    (:func:`granlib.chapters.prose.paper_step_lines`).
 
     Parameters
     ----------
@@ -971,8 +977,8 @@ def rest_double(cases: Sequence, runs: Sequence, paper: bool) -> tuple[str, str]
 
 def rest_lines(rates: Sequence[float], single: Sequence, cases: Sequence,
                double: Sequence) -> str:
-    """Where each run is at the stopping time (:func:`prose.rest_line`), one bullet per
-    model."""
+    """Where each run is at the stopping time (:func:`granlib.chapters.prose.rest_line`), one
+    bullet per model."""
     return "\n".join([
         "* Single pendulum, at the stopping time: "
         + "; ".join(rest_line(rest_case(r, v), f"{v:g} rad/s")
