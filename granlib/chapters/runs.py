@@ -44,7 +44,9 @@ def sweep_grid(kind: str, axes: dict) -> tuple[list, list]:
 
 def study_file(cache_dir, kind: str, n_base: int, rel_range: float, distribution: str,
                seed: int) -> Path | None:
-    """Where a study's runs are kept: ``<cache_dir>/<kind>-n<n_base>-r<range>-<law>-s<seed>.csv``.
+    """Where a study's runs are kept: a CSV file in ``cache_dir`` named after the study's kind,
+    ``n_base``, ``rel_range``, ``distribution`` and ``seed``, such as
+    ``single-n64-r0.1-uniform-s7.csv``.
 
     The folder is made if need be; None when ``cache_dir`` is None or cannot be made.
     """
