@@ -707,8 +707,8 @@ def stop_count(grid: dict, code: int) -> int:
 def stop_words(grid: dict) -> str:
     """A grid's cases by how they ended, in words: ``"310 turning point, 2 rest"`` (the kinds
     of :data:`STOP_KINDS` that occur, in its order)."""
-    return ", ".join(f"{stop_count(grid, k)} {w}" for k, w in STOP_KINDS.items()
-                     if stop_count(grid, k))
+    counts = {k: stop_count(grid, k) for k in STOP_KINDS}
+    return ", ".join(f"{counts[k]} {w}" for k, w in STOP_KINDS.items() if counts[k])
 
 
 def on_grid(grid: dict, case) -> bool:

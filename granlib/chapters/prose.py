@@ -19,7 +19,8 @@ __all__ = ["StoppedCase", "speed_trend", "phase_split", "angle_summary", "sweep_
            "energy_with_speed", "links_paragraph", "LawStop", "law_speed_sentence",
            "law_against_point", "calibration_sentence", "moment_sentence", "FEATURE_NAMES",
            "grain_verdict", "end_or_side", "free_link_sentence", "split_speed_line",
-           "kept_link_energy", "printed_value", "LEFT_BED", "angle_clauses", "rejected_line",
+           "kept_link_energy", "printed_value", "agrees_with_printed", "LEFT_BED",
+           "angle_clauses", "rejected_line",
            "grid_outcome_line", "indices_note", "interactions_sentence", "sooner_verdict",
            "refinement_sentence", "direction_sentence", "euler_digits_line", "paper_step_lines",
            "no_sensitivity_line", "withdraw_sentence", "audit_line", "curve_ends",
@@ -292,7 +293,9 @@ def printed_value(value: float, significant: int = 6) -> float:
     return float(f"{value:.{significant}g}")
 
 
-def _agrees(value: float, printed: float, significant: int) -> bool:
+def agrees_with_printed(value: float, printed: float, significant: int = 6) -> bool:
+    """Whether ``value`` reproduces the paper's ``printed`` value: it rounds to it
+    (:func:`printed_value`)."""
     return printed_value(value, significant) == printed
 
 
@@ -324,7 +327,7 @@ def methods_against_printed(printed: Sequence[float], times: dict, labels: dict,
         return max(abs(t - p) for t, p in zip(times[name], printed, strict=True))
 
     def agreeing(name):
-        return sum(_agrees(t, p, significant) for t, p in zip(times[name], printed,
+        return sum(agrees_with_printed(t, p, significant) for t, p in zip(times[name], printed,
                                                                   strict=True))
 
     fixed = [m for m in times if m != exact]

@@ -33,12 +33,12 @@ from .plotting import (
 )
 from .prose import (
     LawStop,
+    agrees_with_printed,
     angle_clauses,
     angle_summary,
     euler_digits_line,
     indices_note,
     paper_step_lines,
-    printed_value,
     rejected_line,
     rest_line,
 )
@@ -585,9 +585,9 @@ def mean_order(orders: Iterable[float | None]) -> float:
 
 def printed_status(value: float, paper: float, significant: int = 6) -> str:
     """Whether a computed stopping time reproduces the paper's printed one: ``"all printed
-    digits"`` when it rounds to it (:func:`granlib.chapters.prose.printed_value`), otherwise
+    digits"`` when it rounds to it (:func:`granlib.chapters.prose.agrees_with_printed`), otherwise
     how far it is, ``"within 2.74 µs"``."""
-    return ("all printed digits" if printed_value(value, significant) == paper
+    return ("all printed digits" if agrees_with_printed(value, paper, significant)
             else f"within {1e6 * abs(value - paper):.2f} µs")
 
 
